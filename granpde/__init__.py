@@ -1,0 +1,12 @@
+"""granpde: continuum models of dense granular flow on py-pde.
+
+Layers: :mod:`granpde.closures` -> :mod:`granpde.models` -> :mod:`granpde.scenes`
+-> :mod:`granpde.pdes` -> :mod:`granpde.solvers` -> :mod:`granpde.analysis`.
+"""
+
+from . import closures, models
+from .scenes import SimpleShear, solve_simple_shear
+
+__version__ = "0.1.0"
+
+__all__ = ["SimpleShear", "__version__", "closures", "models", "solve_simple_shear"]

@@ -1,0 +1,101 @@
+"""Closure records and per-family registries.
+
+A :class:`Closure` bundles a numba-compiled function, its derivative, its
+parameters with defaults, its reference, provenance tag and validity range.
+Each family module owns exactly one :class:`Registry`; it is the only place a
+string becomes a function.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Closure:
+    """One published closure of a family.
+
+    Attributes:
+        name: registry key (snake_case from the authors).
+        family: the family it belongs to (``"radial"``, ``"viscosity"``, ...).
+        func: compiled function with the family's signature.
+        deriv: compiled derivative with respect to the family's main variable
+            (volume fraction ``nu`` or, for mu(I), the inertial number).
+        params: parameter names, in the order of the ``par`` array.
+        defaults: default parameter values, same order.
+        reference: bibliographic reference.
+        provenance: tag of physics.md (``"V-code"``, ``"V-calc"``, ``"R"``, ``"M"``).
+        nu_range: validity interval of the volume fraction; ``None`` as upper
+            end means "below the model's packing limit nu_max".
+        notes: short remarks (singularities, quirks of peers' implementations).
+    """
+
+    name: str
+    family: str
+    func: Callable
+    deriv: Callable
+    params: tuple[str, ...] = ()
+    defaults: tuple[float, ...] = ()
+    reference: str = ""
+    provenance: str = ""
+    nu_range: tuple[float, float | None] = (0.0, None)
+    notes: str = ""
+
+    def par(self, **values: float) -> np.ndarray:
+        """Parameter array for the compiled call, from defaults and overrides."""
+        unknown = set(values) - set(self.params)
+        if unknown:
+            msg = (
+                f"unknown parameter(s) {sorted(unknown)} for {self.family} closure "
+                f"{self.name!r}; known: {list(self.params) or 'none'}"
+            )
+            raise ValueError(msg)
+        merged = dict(zip(self.params, self.defaults, strict=True))
+        merged.update(values)
+        return np.array([float(merged[p]) for p in self.params], dtype=np.float64)
+
+    def nu_upper(self, nu_max: float) -> float:
+        return nu_max if self.nu_range[1] is None else min(self.nu_range[1], nu_max)
+
+
+@dataclass
+class Registry:
+    """Name -> :class:`Closure` for one family."""
+
+    family: str
+    signature: str
+    _items: dict[str, Closure] = field(default_factory=dict)
+
+    def register(self, closure: Closure) -> Closure:
+        if closure.family != self.family:
+            msg = f"closure {closure.name!r} is of family {closure.family!r}, not {self.family!r}"
+            raise ValueError(msg)
+        if closure.name in self._items:
+            msg = f"{self.family} closure {closure.name!r} is already registered"
+            raise ValueError(msg)
+        self._items[closure.name] = closure
+        return closure
+
+    def get(self, key: str | Closure) -> Closure:
+        """Resolve a name (or pass a :class:`Closure` through after checking its family)."""
+        if isinstance(key, Closure):
+            if key.family != self.family:
+                msg = f"expected a {self.family} closure, got one of family {key.family!r}"
+                raise ValueError(msg)
+            return key
+        try:
+            return self._items[key]
+        except (KeyError, TypeError):
+            msg = f"unknown {self.family} closure {key!r}; known: {', '.join(sorted(self._items))}"
+            raise ValueError(msg) from None
+
+    @property
+    def items(self) -> Mapping[str, Closure]:
+        return MappingProxyType(self._items)
+
+    def names(self) -> list[str]:
+        return sorted(self._items)

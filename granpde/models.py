@@ -1,0 +1,369 @@
+"""Layer 1.5: named, immutable bundles of closures and parameters.
+
+Build a model in one line and vary it::
+
+    >>> from granpde import models
+    >>> m = models.divergence(beta=2.0)
+    >>> m.vary(restitution=0.8).restitution
+    0.8
+
+Every closure is chosen by registry name, by a :class:`~granpde.closures.Closure`
+or by a plain function with the family's signature; closure parameters are
+passed as keywords and routed to the closure that declares them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+from numba import njit
+
+from ._checks import check_range, check_scalar
+from .closures import REGISTRIES, Closure, custom_closure
+
+FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
+_KINETIC_ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation")
+_FRICTION_ROLES = ("frictional_pressure", "frictional_viscosity")
+#: packing limit of spheres cannot exceed the FCC value
+NU_MAX_BOUND = math.pi / (3.0 * math.sqrt(2.0))
+
+
+@dataclass(frozen=True)
+class Choice:
+    """A closure with its parameter values."""
+
+    closure: Closure
+    par: tuple[float, ...]
+
+    @cached_property
+    def array(self) -> np.ndarray:
+        return np.array(self.par, dtype=np.float64)
+
+    def describe(self) -> dict:
+        return {"name": self.closure.name, **dict(zip(self.closure.params, self.par, strict=True))}
+
+
+@dataclass(frozen=True)
+class Model:
+    """A closure family with all choices resolved (see the factory functions)."""
+
+    family: str
+    restitution: float
+    nu_max: float
+    choices: dict[str, Choice]
+    options: dict = field(default_factory=dict)
+    dilatancy: float = 0.0
+
+    def __post_init__(self):
+        # the dicts are private copies; freeze them against mutation by users
+        object.__setattr__(self, "choices", dict(self.choices))
+        object.__setattr__(self, "options", dict(self.options))
+
+    def __getitem__(self, role: str) -> Choice:
+        return self.choices[role]
+
+    @property
+    def is_kinetic(self) -> bool:
+        """True for models that carry a granular temperature."""
+        return "viscosity" in self.choices
+
+    @property
+    def has_friction(self) -> bool:
+        fp = self.choices.get("frictional_pressure")
+        return fp is not None and fp.closure.name != "none"
+
+    @property
+    def friction_angle_deg(self) -> float:
+        return math.degrees(self.choices["frictional_viscosity"].par[0])
+
+    def vary(self, **changes) -> Model:
+        """A new model of the same family with some options changed."""
+        return FACTORIES[self.family](**{**self.options, **changes})
+
+    def describe(self) -> dict:
+        """Plain-data description (for JSON output)."""
+        out = {"family": self.family, "restitution": self.restitution, "nu_max": self.nu_max}
+        out.update({role: c.describe() for role, c in self.choices.items()})
+        if self.family == "mu_i":
+            out["dilatancy"] = self.dilatancy
+        return out
+
+    def check_nu(self, nu, name: str = "nu"):
+        return check_range(name, nu, 0.0, self.nu_max, high_open=True)
+
+    @cached_property
+    def local(self) -> Callable:
+        """Compiled ``local(nu) -> (g0, F_p, F_mu, F_kappa, F_gamma, p_f)``."""
+        return make_local(self)
+
+    def coefficients(self, nu) -> dict[str, np.ndarray]:
+        """Dimensionless coefficients and p_f at volume fractions ``nu`` (validated)."""
+        if not self.is_kinetic:
+            msg = f"the {self.family} model has no kinetic-theory coefficients"
+            raise ValueError(msg)
+        nu = self.check_nu(nu)
+        flat = np.atleast_1d(nu).astype(float).ravel()
+        out = _evaluate(self.local, flat)
+        keys = ("g0", "F_p", "F_mu", "F_kappa", "F_gamma", "p_f")
+        return {k: out[i].reshape(np.shape(nu)) for i, k in enumerate(keys)}
+
+
+@njit(cache=True)
+def _loop(local, nus, out):
+    for i in range(nus.size):
+        out[:, i] = local(nus[i])
+
+
+def _evaluate(local, nus):
+    out = np.empty((6, nus.size))
+    _loop(local, nus, out)
+    return out
+
+
+def make_local(model: Model) -> Callable:
+    """Compile the per-point closure bundle used by kernels and by :meth:`Model.coefficients`."""
+    e, nu_max = model.restitution, model.nu_max
+    c = model.choices
+    g0f, g0p = c["radial"].closure.func, c["radial"].array
+    fp, fpp = c["pressure"].closure.func, c["pressure"].array
+    fm, fmp = c["viscosity"].closure.func, c["viscosity"].array
+    fk, fkp = c["conductivity"].closure.func, c["conductivity"].array
+    fg, fgp = c["dissipation"].closure.func, c["dissipation"].array
+    pf, pfp = c["frictional_pressure"].closure.func, c["frictional_pressure"].array
+
+    @njit
+    def local(nu):
+        g0 = g0f(nu, nu_max, g0p)
+        return (
+            g0,
+            fp(nu, e, g0, fpp),
+            fm(nu, e, g0, fmp),
+            fk(nu, e, g0, fkp),
+            fg(nu, e, g0, fgp),
+            pf(nu, pfp),
+        )
+
+    return local
+
+
+def _resolve(role: str, spec) -> Closure:
+    registry = REGISTRIES[role]
+    if isinstance(spec, str | Closure):
+        return registry.get(spec)
+    if callable(spec):
+        return custom_closure(role, spec)
+    msg = f"{role} must be a closure name, a Closure or a function, got {spec!r}"
+    raise ValueError(msg)
+
+
+def _build(family, restitution, nu_max, specs, params, options, *, fixed=None, dilatancy=0.0):
+    """Resolve closures, route keyword parameters, validate, return a Model."""
+    restitution = check_scalar("restitution", restitution)
+    check_range("restitution", restitution, 0.0, 1.0, low_open=True)
+    nu_max = check_scalar("nu_max", nu_max)
+    check_range("nu_max", nu_max, 0.0, NU_MAX_BOUND, low_open=True)
+    closures = {role: _resolve(role, spec) for role, spec in specs.items()}
+    values = {role: {} for role in closures}
+    for role, preset in (fixed or {}).items():
+        if role in values:
+            values[role].update({k: v for k, v in preset.items() if k in closures[role].params})
+    internal = {(role, k) for role, preset in (fixed or {}).items() for k in preset}
+    settable = {
+        role: [p for p in cl.params if (role, p) not in internal] for role, cl in closures.items()
+    }
+    for key, value in params.items():
+        owners = [role for role, names in settable.items() if key in names]
+        if not owners:
+            known = sorted({p for names in settable.values() for p in names})
+            msg = (
+                f"unknown model parameter {key!r} for the {family} model with these "
+                f"closures; known: {', '.join(known) or 'none'}"
+            )
+            raise ValueError(msg)
+        for role in owners:
+            values[role][key] = check_scalar(key, value)
+    choices = {}
+    for role, cl in closures.items():
+        par = cl.par(**values[role])
+        choices[role] = Choice(cl, tuple(float(v) for v in par))
+    _check_parameters(choices, nu_max)
+    return Model(family, restitution, nu_max, choices, options, dilatancy)
+
+
+def _check_parameters(choices: dict[str, Choice], nu_max: float) -> None:
+    named = {
+        (role, name): value
+        for role, ch in choices.items()
+        for name, value in zip(ch.closure.params, ch.par, strict=True)
+    }
+    for (role, name), value in named.items():
+        if name in ("beta", "exponent", "n", "p") and value < (1.0 if name == "beta" else 0.0):
+            msg = f"{name} of the {role} closure must be >= {1 if name == 'beta' else 0}, got {value}"
+            raise ValueError(msg)
+        if name in ("fr", "coefficient", "c_eta", "g0_ref") and value <= 0:
+            msg = f"{name} of the {role} closure must be > 0, got {value}"
+            raise ValueError(msg)
+        if name == "nu_min":
+            check_range(name, value, 0.0, nu_max, high_open=True)
+        if name in ("delta", "shear_rate_reg") and value < 0:
+            msg = f"{name} of the {role} closure must be >= 0, got {value}"
+            raise ValueError(msg)
+        if name == "phi":
+            check_range("friction_angle_deg", math.degrees(value), 0.0, 90.0, low_open=True,
+                        high_open=True)
+
+
+def _friction_params(friction_angle_deg, shear_rate_reg):
+    angle = check_scalar("friction_angle_deg", friction_angle_deg)
+    check_range("friction_angle_deg", angle, 0.0, 90.0, low_open=True, high_open=True)
+    reg = check_scalar("shear_rate_reg", shear_rate_reg)
+    if reg < 0:
+        msg = f"shear_rate_reg must be >= 0 [1/s], got {reg}"
+        raise ValueError(msg)
+    return {"phi": math.radians(angle), "shear_rate_reg": reg}
+
+
+def ktgf(
+    *,
+    restitution: float = 0.9,
+    nu_max: float = 0.63,
+    radial="sinclair_jackson",
+    pressure="lun",
+    viscosity="gidaspow",
+    conductivity="gidaspow",
+    dissipation="lun",
+    **params: float,
+) -> Model:
+    """Model 1, pure KTGF: Lun pressure and dissipation, Gidaspow viscosity and conductivity."""
+    options = dict(restitution=restitution, nu_max=nu_max, radial=radial, pressure=pressure,
+                   viscosity=viscosity, conductivity=conductivity, dissipation=dissipation,
+                   **params)
+    specs = dict(radial=radial, pressure=pressure, viscosity=viscosity,
+                 conductivity=conductivity, dissipation=dissipation,
+                 frictional_pressure="none")
+    fixed = {"viscosity": {"nu_c": nu_max}}
+    return _build("ktgf", restitution, nu_max, specs, params, options, fixed=fixed)
+
+
+def ktgf_friction(
+    *,
+    restitution: float = 0.9,
+    nu_max: float = 0.63,
+    radial="sinclair_jackson",
+    pressure="lun",
+    viscosity="gidaspow",
+    conductivity="gidaspow",
+    dissipation="lun",
+    frictional_pressure="johnson_jackson",
+    frictional_viscosity="schaeffer",
+    friction_angle_deg: float = 28.5,
+    shear_rate_reg: float = 1e-6,
+    **params: float,
+) -> Model:
+    """Model 2: KTGF plus Johnson-Jackson frictional pressure and Schaeffer viscosity.
+
+    Frictional work is not a source of granular temperature (as in MFiX and
+    OpenFOAM). ``friction_angle_deg`` is in degrees; ``shear_rate_reg`` [1/s]
+    regularises the Schaeffer viscosity (see :mod:`granpde.closures.friction`).
+    """
+    options = dict(restitution=restitution, nu_max=nu_max, radial=radial, pressure=pressure,
+                   viscosity=viscosity, conductivity=conductivity, dissipation=dissipation,
+                   frictional_pressure=frictional_pressure,
+                   frictional_viscosity=frictional_viscosity,
+                   friction_angle_deg=friction_angle_deg, shear_rate_reg=shear_rate_reg,
+                   **params)
+    specs = dict(radial=radial, pressure=pressure, viscosity=viscosity,
+                 conductivity=conductivity, dissipation=dissipation,
+                 frictional_pressure=frictional_pressure,
+                 frictional_viscosity=frictional_viscosity)
+    fixed = {
+        "frictional_pressure": {"nu_max": nu_max},
+        "frictional_viscosity": _friction_params(friction_angle_deg, shear_rate_reg),
+        "viscosity": {"nu_c": nu_max},
+    }
+    return _build("ktgf_friction", restitution, nu_max, specs, params, options, fixed=fixed)
+
+
+def divergence(
+    *,
+    restitution: float = 0.9,
+    nu_max: float = 0.63,
+    form: str = "B2",
+    radial="sinclair_jackson",
+    pressure="lun",
+    conductivity="gidaspow",
+    dissipation="lun",
+    **params: float,
+) -> Model:
+    """Model 3, the viscosity-divergence model (Bocquet et al. 2001), no friction.
+
+    ``form`` picks the divergent viscosity of physics.md §6.4: ``"B1"``,
+    ``"B2"`` (default: g0 -> g0^beta in the collisional viscosity) or ``"B3"``.
+    """
+    forms = {"B1": "bocquet_b1", "B2": "bocquet_b2", "B3": "bocquet_b3"}
+    if form not in forms:
+        msg = f"unknown divergence form {form!r}; known: {', '.join(forms)}"
+        raise ValueError(msg)
+    options = dict(restitution=restitution, nu_max=nu_max, form=form, radial=radial,
+                   pressure=pressure, conductivity=conductivity, dissipation=dissipation,
+                   **params)
+    specs = dict(radial=radial, pressure=pressure, viscosity=forms[form],
+                 conductivity=conductivity, dissipation=dissipation,
+                 frictional_pressure="none")
+    fixed = {"viscosity": {"nu_c": nu_max}}
+    return _build("divergence", restitution, nu_max, specs, params, options, fixed=fixed)
+
+
+def mu_i(
+    *,
+    nu_max: float = 0.63,
+    rheology="jop_forterre_pouliquen",
+    dilatancy: float = 0.2,
+    restitution: float = 0.9,
+    **params: float,
+) -> Model:
+    """Local mu(I) rheology with the dilatancy law nu = nu_max - dilatancy * I.
+
+    ``dilatancy`` is a recollected order of magnitude (about 0.2 for glass
+    beads [M]); vary it. ``restitution`` is carried for interface symmetry and
+    unused by the rheology.
+    """
+    dil = check_scalar("dilatancy", dilatancy)
+    if dil <= 0:
+        msg = f"dilatancy must be > 0, got {dil}"
+        raise ValueError(msg)
+    options = dict(nu_max=nu_max, rheology=rheology, dilatancy=dilatancy,
+                   restitution=restitution, **params)
+    model = _build("mu_i", restitution, nu_max, {"mu_i": rheology}, params, options,
+                   dilatancy=dil)
+    mu_s, mu_2 = model.choices["mu_i"].par[:2]
+    if not 0.0 < mu_s <= mu_2:
+        msg = f"mu(I) needs 0 < mu_s <= mu_2, got mu_s={mu_s}, mu_2={mu_2}"
+        raise ValueError(msg)
+    return model
+
+
+FACTORIES: dict[str, Callable[..., Model]] = {
+    "ktgf": ktgf,
+    "ktgf_friction": ktgf_friction,
+    "divergence": divergence,
+    "mu_i": mu_i,
+}
+
+
+def build(family: str, **options) -> Model:
+    """Build a model by family name (used by scene files)."""
+    try:
+        factory = FACTORIES[family]
+    except KeyError:
+        msg = f"unknown model family {family!r}; known: {', '.join(FACTORIES)}"
+        raise ValueError(msg) from None
+    try:
+        return factory(**options)
+    except TypeError as err:  # unexpected keyword from a scene file
+        msg = f"bad option for the {family} model: {err}"
+        raise ValueError(msg) from None

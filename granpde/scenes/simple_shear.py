@@ -1,0 +1,135 @@
+r"""Homogeneous simple shear: the exact steady state (physics.md §8).
+
+With uniform :math:`\nu` and shear rate, the energy balance
+:math:`\mu_{kc}\dot\gamma^2 = \gamma` gives
+:math:`T/(d\dot\gamma)^2 = F_\mu/F_\gamma`, Bagnold stresses
+:math:`\tau, p \propto \rho_s d^2 \dot\gamma^2`, plus the rate-independent
+frictional part :math:`p_f \sin\varphi` and :math:`p_f`.
+For mu(I), the dilatancy law gives :math:`I` from the fill.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from .._checks import check_positive, check_range, check_scalar
+from ..models import Model
+
+
+@dataclass(frozen=True)
+class SimpleShear:
+    """Scene: uniform shear of a granular material at fill ``nu``."""
+
+    model: Model
+    nu: float
+    shear_rate: float
+    diameter: float
+    density: float
+
+    def __post_init__(self):
+        for name in ("nu", "shear_rate", "diameter", "density"):
+            object.__setattr__(self, name, check_scalar(name, getattr(self, name)))
+        self.model.check_nu(self.nu, "fill")
+        if self.model.family == "mu_i":
+            check_range("fill", self.nu, 0.0, self.model.nu_max, low_open=True, high_open=True)
+        check_positive("shear_rate", self.shear_rate)
+        check_positive("diameter", self.diameter)
+        check_positive("density", self.density)
+        if self.model.is_kinetic and self.model.restitution >= 1.0:
+            msg = (
+                "restitution must be < 1 for a steady homogeneous shear: elastic grains "
+                "have no dissipation to balance the shear heating"
+            )
+            raise ValueError(msg)
+        if self.model.is_kinetic and self.nu <= 0:
+            msg = "fill must be > 0 for homogeneous shear of a kinetic model"
+            raise ValueError(msg)
+
+    def describe(self) -> dict:
+        return {
+            "kind": "simple_shear",
+            "fill": self.nu,
+            "shear_rate": self.shear_rate,
+            "diameter": self.diameter,
+            "density": self.density,
+            "model": self.model.describe(),
+        }
+
+
+@dataclass(frozen=True)
+class SimpleShearResult:
+    """Exact homogeneous steady state (SI units; scaled values are dimensionless)."""
+
+    temperature: float | None  # m^2/s^2; None for mu(I)
+    shear_stress: float  # Pa
+    pressure: float  # Pa
+    mu_eff: float
+    inertial_number: float
+    temperature_scaled: float | None  # T / (d gamma_dot)^2
+    shear_stress_scaled: float  # tau / (rho_s d^2 gamma_dot^2)
+    pressure_scaled: float  # p / (rho_s d^2 gamma_dot^2)
+    frictional_pressure: float  # Pa
+    crossover_shear_rate: float | None  # 1/s, friction only
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def solve_simple_shear(scene: SimpleShear) -> SimpleShearResult:
+    """The exact steady state of a :class:`SimpleShear` scene."""
+    m, rate, d, rho = scene.model, scene.shear_rate, scene.diameter, scene.density
+    bagnold = rho * d * d * rate * rate
+    if m.family == "mu_i":
+        inertial = (m.nu_max - scene.nu) / m.dilatancy
+        ch = m.choices["mu_i"]
+        mu = ch.closure.func(inertial, ch.array)
+        p = bagnold / inertial**2
+        return SimpleShearResult(None, mu * p, p, mu, inertial, None, mu * p / bagnold,
+                                 p / bagnold, 0.0, None)
+    c = {k: float(v) for k, v in m.coefficients(scene.nu).items()}
+    t_scaled = c["F_mu"] / c["F_gamma"]
+    tau_scaled = c["F_mu"] ** 1.5 / math.sqrt(c["F_gamma"])
+    p_scaled = c["F_p"] * c["F_mu"] / c["F_gamma"]
+    p_f = c["p_f"]
+    tau_f, crossover = 0.0, None
+    if m.has_friction:
+        ch = m.choices["frictional_viscosity"]
+        tau_f = ch.closure.func(p_f, rate, ch.array) * rate
+        coulomb = p_f * math.sin(ch.par[0])
+        crossover = math.sqrt(coulomb / (rho * d * d * tau_scaled)) if coulomb > 0 else 0.0
+    tau = bagnold * tau_scaled + tau_f
+    p = bagnold * p_scaled + p_f
+    inertial = rate * d / math.sqrt(p / rho)
+    return SimpleShearResult(
+        temperature=t_scaled * (d * rate) ** 2,
+        shear_stress=tau,
+        pressure=p,
+        mu_eff=tau / p,
+        inertial_number=inertial,
+        temperature_scaled=t_scaled,
+        shear_stress_scaled=tau / bagnold,
+        pressure_scaled=p / bagnold,
+        frictional_pressure=p_f,
+        crossover_shear_rate=crossover,
+    )
+
+
+def dense_limit_exponents(beta: float) -> dict[str, float]:
+    r"""Exponents of :math:`\epsilon = \nu_c - \nu` in homogeneous shear (physics.md §6.3).
+
+    For a viscosity diverging as :math:`\epsilon^{-\beta}` and simple-pole
+    pressure, conductivity and dissipation.
+    """
+    return {
+        "temperature_scaled": 1.0 - beta,
+        "pressure_scaled": -beta,
+        "shear_stress_scaled": -(3.0 * beta - 1.0) / 2.0,
+        "mu_eff": -(beta - 1.0) / 2.0,
+    }
+
+
+def dilute_temperature_limit(restitution: float) -> float:
+    r"""Lun's dilute limit of :math:`T\nu^2/(d\dot\gamma)^2`, physics.md §8."""
+    eta = 0.5 * (1.0 + restitution)
+    return 5.0 * math.pi / (4608.0 * eta**2 * (2.0 - eta) * (1.0 - eta))
