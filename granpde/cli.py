@@ -73,8 +73,9 @@ def cmd_table(args) -> int:
         model = models.build(family)
         for fill in args.fill:
             r = solve_simple_shear(SimpleShear(model, fill, rate, d, rho))
-            print(f"{family:<14s} {fill:5.2f} {_fmt(r.temperature):>11s} {_fmt(r.shear_stress):>11s}"
-                  f" {_fmt(r.pressure):>11s} {r.mu_eff:7.3f} {r.inertial_number:8.3g}")
+            print(f"{family:<14s} {fill:5.2f} {_fmt(r.temperature):>11s} "
+                  f"{_fmt(r.shear_stress):>11s} {_fmt(r.pressure):>11s} {r.mu_eff:7.3f} "
+                  f"{r.inertial_number:8.3g}")
             rows.append({"family": family, "fill": fill, **r.as_dict()})
     if args.json:
         io.write_json(args.json, {"shear_rate": rate, "diameter": d, "density": rho, "rows": rows})

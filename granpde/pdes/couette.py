@@ -1,0 +1,204 @@
+"""The Couette cell as a py-pde PDE on a hollow :class:`~pde.PolarSymGrid`.
+
+Fields (in this order): ``u_theta`` [m/s], ``temperature`` [m^2/s^2] and
+``nu`` [-]. The compiled path is :mod:`.couette_kernel`; :meth:`CouettePDE.evolution_rate`
+is the same discretisation written with numpy for reading and for the
+consistency check.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cached_property
+
+import numpy as np
+from pde import FieldCollection, PolarSymGrid, ScalarField
+from scipy.optimize import brentq
+
+from .._pypde import GranularPDEBase
+from ..scenes.couette import Couette, Wall
+from .couette_kernel import FACE_ROWS, geometry, make_kernel
+from .spec import FieldSpec, SteadySpec
+
+_JJ = math.pi * math.sqrt(3.0)
+FIELDS = ("u_theta", "temperature", "nu")
+
+
+class CouettePDE(GranularPDEBase):
+    """Axisymmetric Couette flow of a kinetic-theory model (ktgf, ktgf_friction, divergence)."""
+
+    def __init__(self, scene: Couette):
+        super().__init__()
+        self.scene = scene
+        self.grid = PolarSymGrid((scene.r_inner, scene.r_outer), scene.cells)
+        self.r, self.r_faces, self.h = geometry(scene)
+
+    # compiled path -------------------------------------------------------------------
+    @cached_property
+    def kernel(self):
+        """The compiled ``(fluxes, rates)`` pair of this scene."""
+        return make_kernel(self.scene)
+
+    def compiled_rates(self):
+        return self.kernel[1]
+
+    # states --------------------------------------------------------------------------
+    def state_from_arrays(self, u, temperature, nu) -> FieldCollection:
+        fields = [
+            ScalarField(self.grid, np.asarray(a, dtype=float), label=name)
+            for name, a in zip(FIELDS, (u, temperature, nu), strict=True)
+        ]
+        return FieldCollection(fields)
+
+    def initial_state(self) -> FieldCollection:
+        """Newtonian velocity profile, homogeneous-shear temperature and fraction."""
+        s = self.scene
+        r_i, r_o = s.r_inner, s.r_outer
+        om_i, om_o = s.wall_speed / r_i, s.outer_speed / r_o
+        a = (om_o * r_o**2 - om_i * r_i**2) / (r_o**2 - r_i**2)
+        b = (om_i - om_o) * r_i**2 * r_o**2 / (r_o**2 - r_i**2)
+        u = a * self.r + b / self.r
+        rate = s.speed_scale / s.gap
+        nu = s.fill if s.fill is not None else self._fraction_at_pressure(s.pressure, rate)
+        temp = self._shear_temperature(nu, rate)
+        return self.state_from_arrays(u, np.full_like(u, temp), np.full_like(u, nu))
+
+    def _shear_temperature(self, nu: float, rate: float) -> float:
+        s = self.scene
+        c = s.model.coefficients(nu)
+        t_fixed = [w.value for w in (s.inner, s.outer) if w.temperature == "fixed"]
+        if c["F_gamma"] > 0:
+            return float((s.diameter * rate) ** 2 * c["F_mu"] / c["F_gamma"])
+        return float(t_fixed[0] if t_fixed else (s.diameter * rate) ** 2)
+
+    def _fraction_at_pressure(self, pressure: float, rate: float) -> float:
+        """Fraction of homogeneous shear at ``pressure`` on the dense branch."""
+        s = self.scene
+
+        def excess(nu):
+            c = s.model.coefficients(nu)
+            return s.density * self._shear_temperature(nu, rate) * c["F_p"] + c["p_f"] - pressure
+
+        grid = np.linspace(0.01, s.model.nu_max * (1.0 - 1e-6), 400)
+        ex = np.array([excess(x) for x in grid])
+        up = np.nonzero((ex[:-1] < 0) & (ex[1:] >= 0))[0]
+        if up.size:
+            return brentq(excess, grid[up[-1]], grid[up[-1] + 1], xtol=1e-12)
+        return float(grid[-1] if ex[-1] < 0 else grid[np.argmin(ex)])
+
+    # steady-solver description -------------------------------------------------------
+    def steady_spec(self) -> SteadySpec:
+        s = self.scene
+        v = s.speed_scale
+        constraint = None
+        if s.fill is not None:
+            w = self.r * self.h / np.sum(self.r * self.h)
+            constraint = (2, w, s.fill)
+        return SteadySpec(
+            fields=(
+                FieldSpec("u_theta", scale=v),
+                FieldSpec("temperature", transform="log"),
+                FieldSpec("nu", transform="logit", upper=s.model.nu_max),
+            ),
+            time_scale=s.gap / v,
+            stencil=1,
+            constraint=constraint,
+        )
+
+    # readable numpy version of the kernel --------------------------------------------
+    def evolution_rate(self, state, t=0):
+        u, temp, nu = (np.asarray(f.data, dtype=float) for f in state)
+        faces, _, _ = self.numpy_fluxes(u, temp, nu)
+        s, r, rf, h = self.scene, self.r, self.r_faces, self.h
+        c = s.model.coefficients(nu)
+        heat = 0.5 * (faces["heating"][:-1] * rf[:-1] + faces["heating"][1:] * rf[1:]) / r
+        loss = s.density * temp**1.5 * c["F_gamma"] / s.diameter
+        rho_nu = s.density * nu
+        du = np.diff(faces["torque"]) / (r**2 * h * rho_nu)
+        dtemp = (np.diff(faces["heat_flux"]) / (r * h) + heat - loss) / (1.5 * rho_nu)
+        dnu = -np.diff(faces["solids_flux"]) / (r * h)
+        return FieldCollection(
+            [ScalarField(self.grid, a, label=n) for n, a in zip(FIELDS, (du, dtemp, dnu),
+                                                                   strict=True)]
+        )
+
+    def numpy_fluxes(self, u, temp, nu):
+        """Face fluxes, wall values and cell pressure, as in the compiled kernel."""
+        s, m = self.scene, self.scene.model
+        rho, d, nu_max, h = s.density, s.diameter, m.nu_max, self.h
+        r, rf = self.r, self.r_faces
+        cc = m.coefficients(nu)
+        p = rho * temp * cc["F_p"] + cc["p_f"]
+        nf = 0.5 * (nu[1:] + nu[:-1])
+        tf = 0.5 * (temp[1:] + temp[:-1])
+        cf = m.coefficients(nf)
+        rate = rf[1:-1] * np.diff(u / r) / h
+        mu = rho * d * np.sqrt(tf) * cf["F_mu"]
+        tau_f = self._frictional_stress(cf["p_f"], rate)
+        faces = {k: np.zeros(s.cells + 1) for k in FACE_ROWS}
+        faces["torque"][1:-1] = rf[1:-1] ** 2 * (mu * rate + tau_f)
+        faces["heating"][1:-1] = mu * rate**2
+        faces["friction_work"][1:-1] = tau_f * rate
+        faces["shear_rate"][1:-1] = rate
+        faces["heat_flux"][1:-1] = rf[1:-1] * rho * d * np.sqrt(tf) * cf["F_kappa"] * np.diff(
+            temp) / h
+        uf = 0.5 * (u[1:] + u[:-1])
+        mob = s.radial_mobility * d / np.sqrt(rho * 0.5 * (p[1:] + p[:-1]))
+        cen = 1.0 if s.centrifugal else 0.0
+        faces["solids_flux"][1:-1] = -rf[1:-1] * nf * mob * (
+            np.diff(p) / h - cen * rho * nf * uf**2 / rf[1:-1])
+        walls = {}
+        for side, wall, k, i0, i1, sgn in (("inner", s.inner, 0, 0, 1, -1.0),
+                                           ("outer", s.outer, -1, -1, -2, 1.0)):
+            if side == "inner":
+                slip_arg = rf[0] * u[0] / r[0] - s.wall_speed
+            else:
+                slip_arg = s.outer_speed - rf[-1] * u[-1] / r[-1]
+            z = np.log(nu[[i0, i1]] / (nu_max - nu[[i0, i1]]))
+            nw = nu_max / (1.0 + np.exp(-(1.5 * z[0] - 0.5 * z[1])))
+            tw = wall.value if wall.temperature == "fixed" else temp[i0] ** 1.5 / temp[i1] ** 0.5
+            cw = {key: float(v) for key, v in m.coefficients(nw).items()}
+            mu_w = rho * d * math.sqrt(tw) * cw["F_mu"]
+            k_jj = _JJ * wall.specularity * rho * nw * cw["g0"] * math.sqrt(tw) / (6 * nu_max)
+            wrate = self._wall_shear_rate(wall, k_jj, slip_arg, mu_w, cw["p_f"])
+            u_slip = abs(slip_arg - 0.5 * h * wrate) if wall.slips else 0.0
+            tau_f = float(self._frictional_stress(np.array([cw["p_f"]]), np.array([wrate]))[0])
+            faces["torque"][k] = rf[k] ** 2 * (mu_w * wrate + tau_f)
+            faces["heating"][k] = mu_w * wrate**2
+            faces["friction_work"][k] = tau_f * wrate
+            faces["shear_rate"][k] = wrate
+            if wall.temperature == "fixed":
+                kappa = rho * d * math.sqrt(tw) * cw["F_kappa"]
+                faces["heat_flux"][k] = -sgn * rf[k] * kappa * 2.0 * (temp[i0] - tw) / h
+            elif wall.temperature == "johnson_jackson":
+                loss = _JJ * (1 - wall.wall_restitution**2) * rho * nw * cw["g0"] * tw**1.5 / (
+                    4 * nu_max)
+                faces["heat_flux"][k] = sgn * rf[k] * (k_jj * u_slip**2 - loss)
+            walls[side] = {"slip_speed": u_slip, "temperature": tw, "nu": nw}
+        if s.pressure is not None:
+            mob = s.radial_mobility * d / np.sqrt(rho * 0.5 * (p[-1] + s.pressure))
+            faces["solids_flux"][-1] = -rf[-1] * nu[-1] * mob * (
+                2.0 * (s.pressure - p[-1]) / h - cen * rho * nu[-1] * u[-1] ** 2 / r[-1])
+        return faces, walls, p
+
+    def _frictional_stress(self, p_f, rate):
+        m = self.scene.model
+        if not m.has_friction:
+            return np.zeros_like(rate)
+        ch = m["frictional_viscosity"]
+        return np.array([ch.closure.func(a, b, ch.array) * b for a, b in zip(p_f, rate,
+                                                                             strict=True)])
+
+    def _wall_shear_rate(self, wall: Wall, k_jj, s, mu, p_f):
+        h = self.h
+        if not wall.slips:
+            return 2.0 * s / h
+        guess = k_jj * s / (mu + 0.5 * k_jj * h)
+        if not self.scene.model.has_friction or p_f == 0.0 or guess == 0.0:
+            return guess
+
+        def balance(x):
+            tau_f = float(self._frictional_stress(np.array([p_f]), np.array([x]))[0])
+            return mu * x + tau_f + 0.5 * k_jj * h * x - k_jj * s
+
+        return brentq(balance, min(0.0, guess), max(0.0, guess), xtol=1e-300, rtol=1e-15)

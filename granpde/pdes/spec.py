@@ -1,0 +1,64 @@
+"""How a PDE describes itself to the steady solver (generic for users' PDEs)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+TRANSFORMS = ("identity", "log", "logit")
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """One field's unknown for the steady solver.
+
+    Attributes:
+        name: field label.
+        transform: ``"identity"``, ``"log"`` (keeps the field > 0) or
+            ``"logit"`` (keeps it in (0, upper)).
+        scale: typical magnitude of an ``identity`` field (residual scaling).
+        upper: upper bound of a ``logit`` field.
+    """
+
+    name: str
+    transform: str = "identity"
+    scale: float = 1.0
+    upper: float = 1.0
+
+    def __post_init__(self):
+        if self.transform not in TRANSFORMS:
+            msg = f"unknown transform {self.transform!r}; known: {', '.join(TRANSFORMS)}"
+            raise ValueError(msg)
+        if not self.scale > 0 or not self.upper > 0:
+            msg = f"scale and upper of field {self.name!r} must be > 0"
+            raise ValueError(msg)
+
+
+@dataclass(frozen=True)
+class SteadySpec:
+    """What the steady solver needs to know about a PDE.
+
+    Attributes:
+        fields: one :class:`FieldSpec` per field, in state order.
+        time_scale: a characteristic time [s]; residuals are reported as
+            rate * time_scale (dimensionless).
+        stencil: cells on each side that a cell's rate depends on.
+        constraint: ``(field index, weights, target)``: the weighted mean of
+            that field is held at target (replaces the field's last equation;
+            use it for conserved quantities whose level the equations leave free).
+    """
+
+    fields: tuple[FieldSpec, ...]
+    time_scale: float = 1.0
+    stencil: int = 1
+    constraint: tuple[int, np.ndarray, float] | None = None
+
+    @classmethod
+    def default(cls, state) -> SteadySpec:
+        """Identity transforms scaled by each field's magnitude: for any py-pde PDE."""
+        fields = []
+        for i, f in enumerate(state):
+            scale = float(np.max(np.abs(f.data))) or 1.0
+            fields.append(FieldSpec(f.label or f"field{i}", scale=scale))
+        return cls(tuple(fields))
