@@ -15,24 +15,33 @@ from pde.solvers.base import SolverBase
 
 
 class GranularPDEBase(PDEBase):
-    """A py-pde PDE whose compiled path is a ``rates(data, out)`` kernel.
+    """A py-pde PDE whose compiled path is a kernel ``func(data, out, *args)``.
 
-    Subclasses implement :meth:`compiled_rates` and the readable numpy
-    ``evolution_rate(state, t)``.
+    Subclasses implement :meth:`rate_kernel` (returning ``(func, args)`` with a
+    numba-compiled ``func``) and the readable numpy ``evolution_rate(state, t)``.
     """
 
     explicit_time_dependence = False
     complex_valued = False
 
-    def compiled_rates(self) -> Callable:
+    def rate_kernel(self) -> tuple[Callable, tuple]:
         raise NotImplementedError
 
+    def compiled_rates(self) -> Callable:
+        """``rates(data, out)`` for granpde's own solvers (no per-scene compilation)."""
+        func, args = self.rate_kernel()
+
+        def rates(data, out):
+            func(data, out, *args)
+
+        return rates
+
     def make_evolution_rate(self, state, backend):
-        rates = self.compiled_rates()
+        func, args = self.rate_kernel()
 
         def evolution_rate(state_data, t):
             out = np.empty_like(state_data)
-            rates(state_data, out)
+            func(state_data, out, *args)
             return out
 
         return evolution_rate

@@ -9,6 +9,8 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from . import io, models
 from .scenes.simple_shear import SimpleShear, solve_simple_shear
 
@@ -45,7 +47,40 @@ def _solve_simple_shear(data: dict, args) -> dict:
     return {**result.as_dict(), "scene": scene.describe()}
 
 
-SOLVERS = {"simple_shear": _solve_simple_shear}
+def _solve_couette(data: dict, args) -> dict:
+    from .analysis.couette import solve_couette
+    from .solvers.steady import SteadyStateError
+
+    scene, options = io.couette_from_dict(data)
+    try:
+        sol = solve_couette(scene, **options)
+    except SteadyStateError as err:
+        raise SolverFailure(str(err)) from None
+    v = scene.speed_scale
+    print(f"Couette cell, {scene.model.family} model, {scene.cells} cells, "
+          f"V = {v:g} m/s, gap = {scene.gap_in_diameters():.1f} d")
+    rows = [
+        ("shear_stress_inner", sol.shear_stress_inner, "Pa"),
+        ("torque_per_height", sol.torque_per_height, "N"),
+        ("u/V at mid-gap", float(np.interp(0.5 * scene.gap, sol.r - scene.r_inner,
+                                           sol.u_theta)) / v, "-"),
+        ("T at inner wall cell", float(sol.temperature[0]), "m^2/s^2"),
+        ("nu range", f"{sol.nu.min():.4f} .. {sol.nu.max():.4f}", "-"),
+        ("mean fill", sol.inventory(), "-"),
+        ("residual", sol.result.residual, "-"),
+        ("iterations", sol.result.iterations, ""),
+        ("seconds", sol.result.seconds, "s"),
+    ]
+    for name, value, unit in rows:
+        text = value if isinstance(value, str) else _fmt(value)
+        print(f"  {name:<24s} {text:>16s}  {unit}")
+    if args.plot:
+        sol.plot(args.plot)
+        print(f"wrote {args.plot}")
+    return sol.to_dict()
+
+
+SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette}
 
 
 def cmd_solve(args) -> int:
@@ -53,6 +88,9 @@ def cmd_solve(args) -> int:
     kind = io.scene_kind(data)
     if kind not in SOLVERS:
         msg = f"unknown scene kind {kind!r}; known: {', '.join(SOLVERS)}"
+        raise io.SceneError(msg)
+    if kind != "couette" and args.plot:
+        msg = "--plot is only available for couette scenes"
         raise io.SceneError(msg)
     out = SOLVERS[kind](data, args)
     if args.json:
@@ -89,6 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve = sub.add_parser("solve", help="solve a scene file")
     solve.add_argument("scene", type=Path, help="TOML scene file")
     solve.add_argument("--json", type=Path, help="write the result as JSON")
+    solve.add_argument("--plot", type=Path, help="write the profiles as PNG (Couette)")
     solve.set_defaults(func=cmd_solve)
     table = sub.add_parser("table", help="homogeneous-shear table of the model families")
     table.add_argument("--shear-rate", type=float, default=10.0, help="1/s")

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import models
+from .scenes.couette import Couette, Wall
 from .scenes.simple_shear import SimpleShear
 
 MODEL_KEYS_COMMON = {"family"}
@@ -78,6 +79,54 @@ def simple_shear_from_dict(data: dict) -> SimpleShear:
     model = model_from_table(data["model"], material)
     return SimpleShear(model, conf["fill"], drive["shear_rate"], material["diameter"],
                        material["density"])
+
+
+WALL_KEYS = {"slip", "temperature", "specularity", "wall_restitution", "value"}
+NUMERICS_KEYS = {"cells", "radial_mobility", "tol", "max_iter"}
+
+
+def couette_from_dict(data: dict) -> tuple[Couette, dict]:
+    """Scene and steady-solver options from a ``kind = "couette"`` file."""
+    sections = {"scene", "geometry", "drive", "material", "confinement", "model", "walls",
+                "physics", "numerics"}
+    check_keys("top level", data, sections,
+               {"scene", "geometry", "drive", "material", "confinement", "model"})
+    geom = check_keys("geometry", data["geometry"], {"r_inner", "r_outer"},
+                      {"r_inner", "r_outer"})
+    drive = check_keys("drive", data["drive"], {"wall_speed", "omega", "outer_speed"})
+    if ("wall_speed" in drive) == ("omega" in drive):
+        msg = "[drive] needs exactly one of wall_speed (m/s) or omega (1/s)"
+        raise SceneError(msg)
+    material = check_keys("material", data["material"], {"diameter", "density", "restitution"},
+                          {"diameter", "density"})
+    conf = check_keys("confinement", data["confinement"], {"fill", "pressure"})
+    walls = check_keys("walls", data.get("walls", {}), {"inner", "outer"})
+    wall = {side: Wall(**check_keys(f"walls.{side}", walls.get(side, {}), WALL_KEYS))
+            for side in ("inner", "outer")}
+    physics = check_keys("physics", data.get("physics", {}), {"centrifugal"})
+    numerics = check_keys("numerics", data.get("numerics", {}), NUMERICS_KEYS)
+    model = model_from_table(data["model"], material)
+    r_inner = geom["r_inner"]
+    speed = drive["wall_speed"] if "wall_speed" in drive else _number(
+        "omega", drive["omega"]) * _number("r_inner", r_inner)
+    scene = Couette(
+        model, r_inner, geom["r_outer"], speed, material["diameter"], material["density"],
+        fill=conf.get("fill"), pressure=conf.get("pressure"),
+        inner=wall["inner"], outer=wall["outer"],
+        outer_speed=drive.get("outer_speed", 0.0),
+        centrifugal=physics.get("centrifugal", False),
+        cells=numerics.get("cells", 128),
+        radial_mobility=numerics.get("radial_mobility", 1.0),
+    )
+    options = {k: numerics[k] for k in ("tol", "max_iter") if k in numerics}
+    return scene, options
+
+
+def _number(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        msg = f"{name} must be a number, got {value!r}"
+        raise SceneError(msg)
+    return float(value)
 
 
 def scene_kind(data: dict) -> str:

@@ -17,7 +17,7 @@ from scipy.optimize import brentq
 
 from .._pypde import GranularPDEBase
 from ..scenes.couette import Couette, Wall
-from .couette_kernel import FACE_ROWS, geometry, make_kernel
+from .couette_kernel import FACE_ROWS, Kernel, geometry
 from .spec import FieldSpec, SteadySpec
 
 _JJ = math.pi * math.sqrt(3.0)
@@ -35,12 +35,13 @@ class CouettePDE(GranularPDEBase):
 
     # compiled path -------------------------------------------------------------------
     @cached_property
-    def kernel(self):
-        """The compiled ``(fluxes, rates)`` pair of this scene."""
-        return make_kernel(self.scene)
+    def kernel(self) -> Kernel:
+        """The compiled kernels, bound to this scene (shared by scenes of one structure)."""
+        return Kernel(self.scene)
 
-    def compiled_rates(self):
-        return self.kernel[1]
+    def rate_kernel(self):
+        k = self.kernel
+        return k.compiled[1], (k.r_c, k.r_f, k.par)
 
     # states --------------------------------------------------------------------------
     def state_from_arrays(self, u, temperature, nu) -> FieldCollection:
@@ -103,6 +104,7 @@ class CouettePDE(GranularPDEBase):
             time_scale=s.gap / v,
             stencil=1,
             constraint=constraint,
+            exact_block=(0, self.kernel.momentum_jacobian),
         )
 
     # readable numpy version of the kernel --------------------------------------------

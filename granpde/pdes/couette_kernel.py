@@ -69,46 +69,90 @@ def geometry(scene: Couette):
     return centres, faces, h
 
 
-def make_kernel(scene: Couette):
-    """Compile ``fluxes(data, faces, walls)`` and ``rates(data, out)`` for ``scene``.
+# runtime parameters of a scene, in this order (so sweeps reuse the compiled code)
+PARAMS = ("h", "rho", "d", "u_in", "u_out", "cen", "c_m", "p_out",
+          "t_in", "spec_in", "loss_in", "t_out", "spec_out", "loss_out", "friction...")
 
-    ``faces`` has the rows of :data:`FACE_ROWS` on the ``cells + 1`` faces;
-    ``walls`` holds (slip speed, wall temperature, wall nu) of the inner and
-    outer wall.
+
+def scene_parameters(scene: Couette) -> np.ndarray:
+    """The runtime parameter vector of :data:`PARAMS`."""
+
+    def wall(w):
+        return (w.value if w.temperature == "fixed" else 0.0, w.specularity,
+                1.0 - w.wall_restitution**2)
+
+    friction = scene.model["frictional_viscosity"].par if scene.model.has_friction else ()
+    return np.array([
+        scene.gap / scene.cells, scene.density, scene.diameter, scene.wall_speed,
+        scene.outer_speed, 1.0 if scene.centrifugal else 0.0, scene.radial_mobility,
+        scene.pressure if scene.pressure is not None else 0.0,
+        *wall(scene.inner), *wall(scene.outer), *friction,
+    ])
+
+
+def structure(scene: Couette) -> tuple:
+    """What the compiled code depends on: the model's closures and the kinds of wall and
+    confinement (numbers, including the frictional-viscosity parameters, are runtime data)."""
+    flags = tuple(
+        (w.slips, w.temperature == "johnson_jackson", w.temperature == "fixed")
+        for w in (scene.inner, scene.outer)
+    )
+    m = scene.model
+    muf = m["frictional_viscosity"].closure.func if m.has_friction else None
+    return (m.local, muf, scene.pressure is not None, flags)
+
+
+class Kernel:
+    """The compiled kernels of one scene, bound to its grid and parameters.
+
+    ``fluxes(data, faces, walls)`` fills the rows of :data:`FACE_ROWS` on the
+    ``cells + 1`` faces and ``walls`` = (slip speed, wall temperature, wall nu)
+    of the inner then outer wall, and returns the cell pressure;
+    ``rates(data, out)`` is the PDE's right-hand side;
+    ``momentum_jacobian(data, lower, diag, upper)`` the exact derivative of
+    the rate of ``u`` with respect to ``u``.
     """
+
+    def __init__(self, scene: Couette):
+        self.r_c, self.r_f, _ = geometry(scene)
+        self.par = scene_parameters(scene)
+        self.compiled = _compile(scene)
+
+    def fluxes(self, data, faces, walls):
+        return self.compiled[0](data, faces, walls, self.r_c, self.r_f, self.par)
+
+    def rates(self, data, out):
+        self.compiled[1](data, out, self.r_c, self.r_f, self.par)
+
+    def momentum_jacobian(self, data, lower, diag, upper):
+        self.compiled[2](data, lower, diag, upper, self.r_c, self.r_f, self.par)
+
+
+_CACHE: dict[tuple, tuple] = {}
+
+
+def _compile(scene: Couette) -> tuple:
+    key = structure(scene)
+    if key not in _CACHE:
+        _CACHE[key] = _build(scene)
+    return _CACHE[key]
+
+
+def _build(scene: Couette):
     model = scene.model
     local = model.local
-    rho, d, nu_max = scene.density, scene.diameter, model.nu_max
-    n = scene.cells
-    r_c, r_f, h = geometry(scene)
+    nu_max = model.nu_max
     friction = model.has_friction
     if friction:
         ch = model["frictional_viscosity"]
-        muf, mufp, muf_par = ch.closure.func, ch.closure.deriv, ch.array
+        muf, mufp = ch.closure.func, ch.closure.deriv
     else:
-        muf, mufp, muf_par = _no_friction, _no_friction_prime, np.zeros(0)
-    u_in, u_out = scene.wall_speed, scene.outer_speed
-    cen = 1.0 if scene.centrifugal else 0.0
-    c_m = scene.radial_mobility
-    p_out = scene.pressure if scene.pressure is not None else 0.0
+        muf, mufp = _no_friction, _no_friction_prime
     outlet = scene.pressure is not None
-
-    def wall_params(wall):
-        fixed = wall.temperature == "fixed"
-        return (
-            wall.slips,
-            wall.temperature == "johnson_jackson",
-            fixed,
-            wall.value if fixed else 0.0,
-            wall.specularity,
-            1.0 - wall.wall_restitution**2,
-        )
-
-    slip_i, jjt_i, fix_i, tv_i, spec_i, loss_i = wall_params(scene.inner)
-    slip_o, jjt_o, fix_o, tv_o, spec_o, loss_o = wall_params(scene.outer)
+    (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = structure(scene)[3]
 
     @njit
-    def wall_shear_rate(slip, k_jj, s, mu, p_f):
+    def wall_shear_rate(slip, k_jj, s, mu, p_f, h, muf_par):
         """Solve tau(rate) + k_jj h/2 rate = k_jj s (no slip: rate = 2 s / h)."""
         if not slip:
             return 2.0 * s / h
@@ -133,8 +177,12 @@ def make_kernel(scene: Couette):
         return x
 
     @njit
-    def fluxes(data, faces, walls):
+    def fluxes(data, faces, walls, r_c, r_f, par):
+        h, rho, d, u_in, u_out, cen, c_m, p_out = (par[0], par[1], par[2], par[3], par[4],
+                                                  par[5], par[6], par[7])
+        muf_par = par[14:]
         u, T, nu = data[0], data[1], data[2]
+        n = u.size
         G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
         p = np.empty(n)
         for i in range(n):
@@ -159,18 +207,20 @@ def make_kernel(scene: Couette):
         for side in range(2):
             if side == 0:
                 k, i0, i1, sgn = 0, 0, 1, -1.0
-                slip, jjt, fix, tv, spec, loss = slip_i, jjt_i, fix_i, tv_i, spec_i, loss_i
+                slip, jjt, fix = slip_i, jjt_i, fix_i
+                tv, spec, loss = par[8], par[9], par[10]
                 s = r_f[0] * u[0] / r_c[0] - u_in
             else:
                 k, i0, i1, sgn = n, n - 1, n - 2, 1.0
-                slip, jjt, fix, tv, spec, loss = slip_o, jjt_o, fix_o, tv_o, spec_o, loss_o
+                slip, jjt, fix = slip_o, jjt_o, fix_o
+                tv, spec, loss = par[11], par[12], par[13]
                 s = u_out - r_f[n] * u[n - 1] / r_c[n - 1]
             nw = _logit_extrapolate(nu[i0], nu[i1], nu_max)
             tw = tv if fix else _log_extrapolate(T[i0], T[i1])
             c = local(nw)
             mu = rho * d * math.sqrt(tw) * c[2]
             k_jj = _JJ * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
-            rate = wall_shear_rate(slip, k_jj, s, mu, c[5])
+            rate = wall_shear_rate(slip, k_jj, s, mu, c[5], h, muf_par)
             u_slip = abs(s - 0.5 * h * rate) if slip else 0.0
             tau_f = muf(c[5], rate, muf_par) * rate
             G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
@@ -193,18 +243,66 @@ def make_kernel(scene: Couette):
             walls[3 * side + 2] = nw
         if outlet:
             i = n - 1
-            uf = u[i]
             mob = c_m * d / math.sqrt(rho * 0.5 * (p[i] + p_out))
             J[n] = -r_f[n] * nu[i] * mob * (
-                2.0 * (p_out - p[i]) / h - cen * rho * nu[i] * uf * uf / r_c[i]
+                2.0 * (p_out - p[i]) / h - cen * rho * nu[i] * u[i] * u[i] / r_c[i]
             )
         return p
 
     @njit
-    def rates(data, out):
+    def stress_slope(mu, p_f, rate, muf_par):
+        """d tau / d shear rate at a face."""
+        return mu + muf(p_f, rate, muf_par) + rate * mufp(p_f, rate, muf_par)
+
+    @njit
+    def momentum_jacobian(data, lower, diag, upper, r_c, r_f, par):
+        h, rho, d = par[0], par[1], par[2]
+        muf_par = par[14:]
+        u, T, nu = data[0], data[1], data[2]
+        n = u.size
+        dg_hi = np.zeros(n + 1)  # d G_k / d u_k      (cell above face k)
+        dg_lo = np.zeros(n + 1)  # d G_k / d u_{k-1}  (cell below face k)
+        for k in range(1, n):
+            c = local(0.5 * (nu[k - 1] + nu[k]))
+            tf = 0.5 * (T[k - 1] + T[k])
+            rate = r_f[k] * (u[k] / r_c[k] - u[k - 1] / r_c[k - 1]) / h
+            slope = stress_slope(rho * d * math.sqrt(tf) * c[2], c[5], rate, muf_par)
+            dg_hi[k] = r_f[k] ** 3 * slope / (r_c[k] * h)
+            dg_lo[k] = -(r_f[k] ** 3) * slope / (r_c[k - 1] * h)
         faces = np.empty((6, n + 1))
         walls = np.empty(6)
-        fluxes(data, faces, walls)
+        fluxes(data, faces, walls, r_c, r_f, par)
+        for side in range(2):
+            k, i0 = (0, 0) if side == 0 else (n, n - 1)
+            slip = slip_i if side == 0 else slip_o
+            spec = par[9] if side == 0 else par[12]
+            nw, tw = walls[3 * side + 2], walls[3 * side + 1]
+            c = local(nw)
+            rate = faces[4, k]
+            slope = stress_slope(rho * d * math.sqrt(tw) * c[2], c[5], rate, muf_par)
+            ds_du = r_f[k] / r_c[i0] * (1.0 if side == 0 else -1.0)
+            if slip:
+                k_jj = _JJ * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
+                drate = k_jj * ds_du / (slope + 0.5 * k_jj * h)
+            else:
+                drate = 2.0 * ds_du / h
+            if side == 0:
+                dg_hi[0] = r_f[0] ** 2 * slope * drate
+            else:
+                dg_lo[n] = r_f[n] ** 2 * slope * drate
+        for i in range(n):
+            den = r_c[i] ** 2 * h * rho * nu[i]
+            lower[i] = -dg_lo[i] / den
+            diag[i] = (dg_lo[i + 1] - dg_hi[i]) / den
+            upper[i] = dg_hi[i + 1] / den
+
+    @njit
+    def rates(data, out, r_c, r_f, par):
+        h, rho, d = par[0], par[1], par[2]
+        n = data.shape[1]
+        faces = np.empty((6, n + 1))
+        walls = np.empty(6)
+        fluxes(data, faces, walls, r_c, r_f, par)
         T, nu = data[1], data[2]
         for i in range(n):
             c = local(nu[i])
@@ -216,4 +314,4 @@ def make_kernel(scene: Couette):
             )
             out[2, i] = -(faces[3, i + 1] - faces[3, i]) / (r_c[i] * h)
 
-    return fluxes, rates
+    return fluxes, rates, momentum_jacobian

@@ -47,12 +47,17 @@ class SteadySpec:
         constraint: ``(field index, weights, target)``: the weighted mean of
             that field is held at target (replaces the field's last equation;
             use it for conserved quantities whose level the equations leave free).
+        exact_block: ``(field index, f)`` where ``f(data, lower, diag, upper)``
+            fills the exact tridiagonal derivative of that field's rate with
+            respect to itself; it replaces the finite-difference entries (for
+            terms too steep for finite differences, such as regularised friction).
     """
 
     fields: tuple[FieldSpec, ...]
     time_scale: float = 1.0
     stencil: int = 1
     constraint: tuple[int, np.ndarray, float] | None = None
+    exact_block: tuple[int, object] | None = None
 
     @classmethod
     def default(cls, state) -> SteadySpec:

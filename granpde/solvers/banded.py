@@ -1,66 +1,53 @@
-"""Banded Jacobians by coloured finite differences, and a bordered banded solve.
+"""Banded LU with an optional dense last row (a bordered system), reusable across solves.
 
 Unknowns are interleaved per cell (``Y[cell * n_fields + field]``), so a
-stencil of ``s`` cells gives a band of ``n_fields * (s + 1) - 1`` on each side.
+stencil of ``s`` cells gives a band of ``n_fields * (s + 1) - 1`` on each side
+(the Jacobian itself is assembled in :mod:`._compiled`). A dense last row holds
+a constraint (such as a conserved inventory); it is eliminated by a Schur
+complement on the leading banded block.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
-from scipy.linalg import solve_banded
-
-_EPS = np.sqrt(np.finfo(float).eps)
+from scipy.linalg import lapack
 
 
-def bandwidth(n_fields: int, stencil: int) -> int:
-    return n_fields * (stencil + 1) - 1
+class BandedLU:
+    """LU factors of a band matrix ``ab`` (storage ``ab[bw + i - j, j]``), last row
+    optionally replaced by the dense ``last_row``."""
 
+    def __init__(self, ab: np.ndarray, last_row: np.ndarray | None = None):
+        self.bw = (ab.shape[0] - 1) // 2
+        self.n = ab.shape[1]
+        self.last_row = last_row
+        m = self.n - 1 if last_row is not None else self.n
+        work = np.zeros((3 * self.bw + 1, m))
+        work[self.bw :] = ab[:, :m]
+        self.lu, self.piv, info = lapack.dgbtrf(work, self.bw, self.bw)
+        if info != 0:
+            msg = f"singular banded matrix (LAPACK info {info})"
+            raise np.linalg.LinAlgError(msg)
+        if last_row is not None:
+            col = np.zeros(m)
+            rows = np.arange(max(0, m - self.bw), m)
+            col[rows] = ab[self.bw + rows - m, m]
+            self.z = self._solve_lead(col)
+            self.denom = last_row[-1] - last_row[:-1] @ self.z
+            if self.denom == 0 or not np.isfinite(self.denom):
+                msg = "singular bordered system"
+                raise np.linalg.LinAlgError(msg)
 
-def banded_jacobian(residual: Callable, y: np.ndarray, r0: np.ndarray, stencil: int):
-    """Jacobian of ``residual`` (arrays of shape (n_fields, cells)) in band storage.
+    def _solve_lead(self, rhs: np.ndarray) -> np.ndarray:
+        x, info = lapack.dgbtrs(self.lu, self.bw, self.bw, rhs, self.piv)
+        if info != 0:
+            msg = f"banded solve failed (LAPACK info {info})"
+            raise np.linalg.LinAlgError(msg)
+        return x
 
-    ``n_fields * (2 stencil + 1)`` residual evaluations, one per colour.
-    """
-    nf, nc = y.shape
-    bw = bandwidth(nf, stencil)
-    period = 2 * stencil + 1
-    ab = np.zeros((2 * bw + 1, nf * nc))
-    cells = np.arange(nc)
-    for colour in range(period):
-        cols = cells[colour::period]
-        # the perturbed cell each row cell sees (unique within the stencil)
-        j = cells + (colour - cells + stencil) % period - stencil
-        valid = (j >= 0) & (j < nc)
-        for f in range(nf):
-            step = _EPS * np.maximum(np.abs(y[f, cols]), 1.0)
-            yp = y.copy()
-            yp[f, cols] += step
-            dr = residual(yp) - r0
-            delta = np.zeros(nc)
-            delta[cols] = step
-            col_index = j * nf + f
-            for g in range(nf):
-                rows = cells * nf + g
-                ab[bw + rows[valid] - col_index[valid], col_index[valid]] = (
-                    dr[g, valid] / delta[j[valid]]
-                )
-    return ab
-
-
-def solve_bordered(ab: np.ndarray, last_row: np.ndarray | None, rhs: np.ndarray) -> np.ndarray:
-    """Solve the banded system ``ab`` whose last row is replaced by a dense ``last_row``."""
-    bw = (ab.shape[0] - 1) // 2
-    if last_row is None:
-        return solve_banded((bw, bw), ab, rhs, check_finite=False)
-    n = rhs.size
-    lead = ab[:, : n - 1]
-    # last column restricted to the leading rows, from the band
-    col = np.zeros(n - 1)
-    rows = np.arange(max(0, n - 1 - bw), n - 1)
-    col[rows] = ab[bw + rows - (n - 1), n - 1]
-    z = solve_banded((bw, bw), lead, np.column_stack([rhs[:-1], col]), check_finite=False)
-    denom = last_row[-1] - last_row[:-1] @ z[:, 1]
-    x_last = (rhs[-1] - last_row[:-1] @ z[:, 0]) / denom
-    return np.append(z[:, 0] - z[:, 1] * x_last, x_last)
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        if self.last_row is None:
+            return self._solve_lead(rhs)
+        x1 = self._solve_lead(rhs[:-1])
+        x_last = (rhs[-1] - self.last_row[:-1] @ x1) / self.denom
+        return np.append(x1 - self.z * x_last, x_last)

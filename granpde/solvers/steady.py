@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..pdes.spec import SteadySpec
-from .banded import banded_jacobian, solve_bordered
+from . import _compiled
+from .banded import BandedLU
 from .transforms import Transforms
 
 
@@ -46,16 +47,14 @@ class SteadyResult:
     jacobians: int = 0
 
 
-def _rates_of(pde, state) -> Callable:
-    compiled = getattr(pde, "compiled_rates", None)
-    if compiled is not None:
-        return compiled()
-    rhs = pde.make_pde_rhs(state, backend="numba")
+def _rate_kernel(pde, state) -> tuple[Callable, tuple]:
+    """The compiled ``rates(data, out, *args)`` of a granpde PDE or any py-pde PDE."""
+    if hasattr(pde, "rate_kernel"):
+        return pde.rate_kernel()
+    return _compiled.rhs_adaptor, (pde.make_pde_rhs(state, backend="numba"),)
 
-    def rates(data, out):
-        out[...] = rhs(np.ascontiguousarray(data), 0.0)
 
-    return rates
+_KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compiled.LOGIT}
 
 
 class SteadyProblem:
@@ -69,36 +68,40 @@ class SteadyProblem:
                              else SteadySpec.default(state))
         self.labels = [f.name for f in self.spec.fields]
         self.transforms = Transforms(self.spec)
-        self.rates = _rates_of(pde, state)
+        self.rates, self.args = _rate_kernel(pde, state)
         self.template = state
         self.shape = state.data.shape
         nf = self.shape[0]
+        self.kinds = np.array([_KINDS[f.transform] for f in self.spec.fields])
         self.order = list(range(nf))
+        self.cfield, self.weights, self.target = -1, np.zeros(self.shape[1]), 1.0
         if self.spec.constraint is not None:  # the constrained field goes last
-            c = self.spec.constraint[0]
-            self.order = [i for i in range(nf) if i != c] + [c]
-        self._out = np.empty(self.shape)
+            self.cfield, self.weights, self.target = self.spec.constraint
+            self.order = [i for i in range(nf) if i != self.cfield] + [self.cfield]
+        self.order_array = np.array(self.order)
+        self.bw = nf * (self.spec.stencil + 1) - 1
+        self.scaled = np.empty(self.shape)
+        self._work = [np.empty(self.shape) for _ in range(3)]
+
+    def _common(self):
+        t = self.transforms
+        return (self.kinds, t.scale, t.upper, self.spec.time_scale, self.cfield, self.weights,
+                self.target)
 
     def residual(self, y: np.ndarray) -> np.ndarray:
         """R in state order; with a constraint, its row replaces the field's last cell."""
-        x, dxdy = self.transforms.to_x(y)
-        self.rates(x, self._out)
-        res = self._out * (self.spec.time_scale / dxdy)
-        self.scaled = self._out * (self.spec.time_scale / self.transforms.magnitude(x))
-        if self.spec.constraint is not None:
-            f, w, target = self.spec.constraint
-            res[f, -1] = (w @ x[f] - target) / target
-            self.scaled[f, -1] = res[f, -1]
+        res = np.empty(self.shape)
+        _compiled.residual(self.rates, self.args, np.ascontiguousarray(y), *self._common(), res,
+                           self.scaled, *self._work)
         return res
 
     def constraint_row(self, y: np.ndarray) -> np.ndarray | None:
         """Dense last row (interleaved order) of the Jacobian, or None."""
         if self.spec.constraint is None:
             return None
-        f, w, target = self.spec.constraint
         _, dxdy = self.transforms.to_x(y)
         row = np.zeros(y.size)
-        row[len(self.order) - 1 :: len(self.order)] = w * dxdy[f] / target
+        row[len(self.order) - 1 :: len(self.order)] = self.weights * dxdy[self.cfield] / self.target
         return row
 
     def interleave(self, a: np.ndarray) -> np.ndarray:
@@ -110,10 +113,29 @@ class SteadyProblem:
         return out
 
     def jacobian(self, y: np.ndarray, r0: np.ndarray) -> np.ndarray:
-        def permuted(yp):
-            return self.residual(yp)[self.order]
+        """dR/dy in band storage (interleaved, permuted unknowns)."""
+        ab = np.empty((2 * self.bw + 1, y.size))
+        _compiled.banded_jacobian(self.rates, self.args, np.ascontiguousarray(y), r0,
+                                  *self._common(), self.spec.stencil, self.order_array, ab)
+        if self.spec.exact_block is not None:
+            self._insert_exact_block(ab, y)
+        return ab
 
-        return banded_jacobian(permuted, y[self.order], r0[self.order], self.spec.stencil)
+    def _insert_exact_block(self, ab: np.ndarray, y: np.ndarray) -> None:
+        field, fill = self.spec.exact_block
+        x, dxdy = self.transforms.to_x(y)
+        n = self.shape[1]
+        lower, diag, upper = np.zeros(n), np.zeros(n), np.zeros(n)
+        fill(x, lower, diag, upper)
+        nf = len(self.order)
+        pos = self.order.index(field)
+        bw = self.bw
+        rows = np.arange(n) * nf + pos
+        rescale = self.spec.time_scale / dxdy[field]
+        cols_scale = dxdy[field]
+        ab[bw, rows] = diag * rescale * cols_scale
+        ab[bw + nf, rows[:-1]] = lower[1:] * rescale[1:] * cols_scale[:-1]
+        ab[bw - nf, rows[1:]] = upper[:-1] * rescale[:-1] * cols_scale[1:]
 
     def worst(self) -> tuple[str, int]:
         """Field and cell of the largest scaled residual of the last evaluation."""
@@ -126,31 +148,39 @@ class SteadyProblem:
         return out
 
 
-def _implicit_step(prob, y0, r0, dtau, max_step, counter, max_inner=8):
-    """One implicit-Euler pseudo-time step ``(y - y0)/dtau = R(y)`` solved by Newton.
+def _implicit_step(prob, y0, r0, dtau, max_step, counter, jac0=None, max_inner=10):
+    """One implicit-Euler pseudo-time step ``(y - y0)/dtau = R(y)``.
 
-    Returns ``(y, R(y), Newton iterations)``, or ``(None, None, n)`` if Newton
-    did not contract (the caller shrinks ``dtau``).
+    Newton with the Jacobian kept while the iteration contracts fast (chord
+    steps) and refreshed otherwise; ``jac0`` is dR/dy at ``y0`` if known.
+    Returns ``(y, R(y), iterations)``, or
+    ``(None, None, n)`` if it does not converge (the caller shrinks ``dtau``).
     """
-    nf = prob.shape[0]
-    bw = nf * (prob.spec.stencil + 1) - 1
     y, res = y0, r0
-    last = np.inf
+    lu, last = None, np.inf
     for inner in range(1, max_inner + 1):
-        ab = -prob.jacobian(y, res)
-        counter[0] += 1
-        ab[bw] += 1.0 / dtau
+        fresh = lu is None
+        if fresh:
+            if jac0 is not None and inner == 1:
+                ab = -jac0
+            else:
+                ab = -prob.jacobian(y, res)
+                counter[0] += 1
+            ab[prob.bw] += 1.0 / dtau
+            try:
+                lu = BandedLU(ab, prob.constraint_row(y))
+            except np.linalg.LinAlgError:
+                return None, None, inner
         rhs = prob.interleave(res - (y - y0) / dtau)
-        row = prob.constraint_row(y)
-        if row is not None:
-            rhs[-1] = -prob.interleave(res)[-1]
-        try:
-            step = prob.deinterleave(solve_bordered(ab, row, rhs))
-        except (np.linalg.LinAlgError, ValueError):
-            return None, None, inner
+        if prob.cfield >= 0:
+            rhs[-1] = -res[prob.cfield, -1]
+        step = prob.deinterleave(lu.solve(rhs))
         size = float(np.max(np.abs(step)))
         if not np.isfinite(size) or size > last:
-            return None, None, inner
+            if fresh:  # no contraction even with a new Jacobian
+                return None, None, inner
+            lu = None  # retry from here with a new Jacobian
+            continue
         if size > max_step:
             step *= max_step / size
         y = y + step
@@ -159,6 +189,8 @@ def _implicit_step(prob, y0, r0, dtau, max_step, counter, max_inner=8):
             return None, None, inner
         if size <= 1e-10 + 1e-3 * float(np.max(np.abs(y - y0))):
             return y, res, inner
+        if size > 0.3 * last:
+            lu = None  # slow contraction: refresh the Jacobian
         last = size
     return None, None, max_inner
 
@@ -167,7 +199,7 @@ def solve_steady(
     pde,
     state=None,
     *,
-    tol: float = 1e-9,
+    tol: float = 1e-8,
     max_iter: int = 300,
     dtau: float = 1e-1,
     max_step: float = 2.0,
@@ -190,22 +222,24 @@ def solve_steady(
         SteadyStateError: if it does not converge (with the residual history
             and the field and cell of the largest residual).
     """
-    start = time.perf_counter()
     if state is None:
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec)
     prob.transforms.check_domain(state.data, prob.labels)
     y = prob.transforms.to_y(np.asarray(state.data, dtype=float))
+    # first use compiles the kernels: that is not part of the solve time
     res = prob.residual(y)
+    jac0 = prob.jacobian(y, res)
+    start = time.perf_counter()
     norm = float(np.max(np.abs(prob.scaled)))
     history = [norm]
-    counter = [0]
+    counter = [1]
     for iteration in range(1, max_iter + 1):
         if norm < tol:
             return SteadyResult(prob.state_from_y(y), norm, iteration - 1,
                                 time.perf_counter() - start, history, counter[0])
         while True:
-            y_new, res_new, inner = _implicit_step(prob, y, res, dtau, max_step, counter)
+            y_new, res_new, inner = _implicit_step(prob, y, res, dtau, max_step, counter, jac0)
             if y_new is not None:
                 break
             dtau *= 0.25
@@ -215,7 +249,7 @@ def solve_steady(
                        f"max residual {norm:.3g} in {worst[0]} at cell {worst[1]}; "
                        f"history {', '.join(f'{v:.2e}' for v in history[-8:])}")
                 raise SteadyStateError(msg, history, worst)
-        y, res = y_new, res_new
+        y, res, jac0 = y_new, res_new, None
         norm = float(np.max(np.abs(prob.scaled)))
         history.append(norm)
         dtau = min(dtau * (10.0 if inner <= 2 else 3.0 if inner <= 4 else 1.0), 1e14)

@@ -1,0 +1,163 @@
+"""Steady Couette solutions: profiles and derived quantities (SI units)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from ..pdes.couette import CouettePDE
+from ..pdes.couette_kernel import FACE_ROWS
+from ..scenes.couette import Couette
+from ..solvers.continuation import WARM_DTAU, homotopy
+from ..solvers.steady import SteadyResult, solve_steady
+
+
+@dataclass(frozen=True)
+class CouetteSolution:
+    """A steady state of a :class:`~granpde.scenes.couette.Couette` scene."""
+
+    scene: Couette
+    pde: CouettePDE
+    result: SteadyResult
+
+    @property
+    def state(self):
+        return self.result.state
+
+    @property
+    def r(self) -> np.ndarray:
+        return self.pde.r
+
+    @property
+    def u_theta(self) -> np.ndarray:
+        return self.state.data[0]
+
+    @property
+    def temperature(self) -> np.ndarray:
+        return self.state.data[1]
+
+    @property
+    def nu(self) -> np.ndarray:
+        return self.state.data[2]
+
+    @cached_property
+    def _fluxes(self):
+        faces = np.empty((len(FACE_ROWS), self.scene.cells + 1))
+        walls = np.empty(6)
+        pressure = self.pde.kernel.fluxes(np.ascontiguousarray(self.state.data), faces, walls)
+        return dict(zip(FACE_ROWS, faces, strict=True)), walls, pressure
+
+    @property
+    def faces(self) -> dict[str, np.ndarray]:
+        """Face fluxes (torque r^2 tau, heating, heat flux, solids flux, shear rate, ...)."""
+        return self._fluxes[0]
+
+    @property
+    def pressure(self) -> np.ndarray:
+        return self._fluxes[2]
+
+    @property
+    def slip_speed(self) -> tuple[float, float]:
+        """Slip speeds at the inner and outer wall [m/s]."""
+        walls = self._fluxes[1]
+        return float(walls[0]), float(walls[3])
+
+    @property
+    def shear_stress_inner(self) -> float:
+        """|tau_r_theta| at the inner wall [Pa]."""
+        return abs(float(self.faces["torque"][0])) / self.scene.r_inner**2
+
+    @property
+    def torque_per_height(self) -> float:
+        """Torque on the inner cylinder per unit height, 2 pi R_i^2 |tau_i| [N]."""
+        return 2.0 * math.pi * abs(float(self.faces["torque"][0]))
+
+    @property
+    def shear_rate(self) -> np.ndarray:
+        """r d(u/r)/dr at cell centres (mean of the two faces) [1/s]."""
+        g = self.faces["shear_rate"]
+        return 0.5 * (g[1:] + g[:-1])
+
+    @property
+    def distance(self) -> np.ndarray:
+        """Distance from the inner wall in grain diameters."""
+        return (self.r - self.scene.r_inner) / self.scene.diameter
+
+    def inventory(self) -> float:
+        """Mean solids fraction of the cell."""
+        w = self.r * self.pde.h
+        return float(w @ self.nu / w.sum())
+
+    def to_dict(self) -> dict:
+        return {
+            "r": self.r,
+            "u_theta": self.u_theta,
+            "temperature": self.temperature,
+            "nu": self.nu,
+            "pressure": self.pressure,
+            "shear_rate": self.shear_rate,
+            "shear_stress_inner": self.shear_stress_inner,
+            "torque_per_height": self.torque_per_height,
+            "slip_speed_inner": self.slip_speed[0],
+            "slip_speed_outer": self.slip_speed[1],
+            "mean_fill": self.inventory(),
+            "residual": self.result.residual,
+            "iterations": self.result.iterations,
+            "seconds": self.result.seconds,
+            "scene": self.scene.describe(),
+        }
+
+    def plot(self, path=None):
+        """Profiles of u/V, sqrt(T)/V, nu and p against distance in d."""
+        import matplotlib.pyplot as plt
+
+        v = self.scene.speed_scale
+        fig, axes = plt.subplots(1, 4, figsize=(13, 3.4), constrained_layout=True)
+        x = self.distance
+        for ax, y, label in zip(
+            axes,
+            (self.u_theta / v, np.sqrt(self.temperature) / v, self.nu, self.pressure),
+            (r"$u_\theta/V$", r"$\sqrt{T}/V$", r"$\nu$", r"$p$ [Pa]"),
+            strict=True,
+        ):
+            ax.plot(x, y)
+            ax.set_xlabel("distance from inner wall [d]")
+            ax.set_ylabel(label)
+        fig.suptitle(f"Couette cell, {self.scene.model.family}, V = {v:g} m/s")
+        if path is not None:
+            fig.savefig(path, dpi=120)
+        return fig
+
+
+def solve_couette(scene: Couette, initial=None, **solver_options) -> CouetteSolution:
+    """Steady state of a Couette scene; ``initial`` may be a previous solution (warm start).
+
+    From a cold start, a model with regularised friction is reached by
+    continuation in its regularisation ``shear_rate_reg``, from the mean
+    shear rate of the cell down to the model's value (the sharp Coulomb
+    transition is too steep for Newton from a poor guess).
+    """
+    pde = CouettePDE(scene)
+    if isinstance(initial, CouetteSolution):
+        initial = initial.state
+    if initial is not None:
+        start = pde.state_from_arrays(*np.asarray(initial.data))
+        result = solve_steady(pde, start, **{"dtau": WARM_DTAU, **solver_options})
+    elif scene.model.has_friction:
+        result = _friction_homotopy(scene, **solver_options)
+    else:
+        result = solve_steady(pde, **solver_options)
+    return CouetteSolution(scene, pde, result)
+
+
+def _friction_homotopy(scene: Couette, **options) -> SteadyResult:
+    target = scene.model["frictional_viscosity"].par[1]
+    start = scene.speed_scale / scene.gap
+
+    def make(reg):
+        return CouettePDE(scene.with_(model=scene.model.vary(shear_rate_reg=reg)))
+
+    return homotopy(make, start, target, **options)
