@@ -6,7 +6,15 @@ Layers: :mod:`granpde.closures` -> :mod:`granpde.models` -> :mod:`granpde.scenes
 
 from . import closures, models
 from .scenes import SimpleShear, solve_simple_shear
+from .testing import check_closure
 
 __version__ = "0.1.0"
 
-__all__ = ["SimpleShear", "__version__", "closures", "models", "solve_simple_shear"]
+__all__ = [
+    "SimpleShear",
+    "__version__",
+    "check_closure",
+    "closures",
+    "models",
+    "solve_simple_shear",
+]

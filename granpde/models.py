@@ -22,7 +22,7 @@ from functools import cached_property
 import numpy as np
 from numba import njit
 
-from ._checks import check_range, check_scalar
+from ._checks import check_positive, check_range, check_scalar
 from .closures import REGISTRIES, Closure, custom_closure
 
 FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
@@ -78,7 +78,12 @@ class Model:
 
     @property
     def friction_angle_deg(self) -> float:
-        return math.degrees(self.choices["frictional_viscosity"].par[0])
+        """Internal friction angle [deg] (stored in radians in the closure parameters)."""
+        choice = self.choices.get("frictional_viscosity")
+        if choice is None or "phi" not in choice.closure.params:
+            msg = f"the {self.family} model has no friction angle"
+            raise ValueError(msg)
+        return math.degrees(choice.par[choice.closure.params.index("phi")])
 
     def vary(self, **changes) -> Model:
         """A new model of the same family with some options changed."""
@@ -95,10 +100,21 @@ class Model:
     def check_nu(self, nu, name: str = "nu"):
         return check_range(name, nu, 0.0, self.nu_max, high_open=True)
 
-    @cached_property
+    @property
     def local(self) -> Callable:
-        """Compiled ``local(nu) -> (g0, F_p, F_mu, F_kappa, F_gamma, p_f)``."""
-        return make_local(self)
+        """Compiled ``local(nu) -> (g0, F_p, F_mu, F_kappa, F_gamma, p_f)``.
+
+        Shared by all models with the same closures and parameters, so varying
+        anything else (a friction angle, a regularisation) does not recompile.
+        """
+        closures = tuple(
+            (role, id(self.choices[role].closure.func), self.choices[role].par)
+            for role in _LOCAL_ROLES
+        )
+        key = (self.restitution, self.nu_max, *closures)
+        if key not in _LOCAL_CACHE:
+            _LOCAL_CACHE[key] = make_local(self)
+        return _LOCAL_CACHE[key]
 
     def coefficients(self, nu) -> dict[str, np.ndarray]:
         """Dimensionless coefficients and p_f at volume fractions ``nu`` (validated)."""
@@ -111,8 +127,44 @@ class Model:
         keys = ("g0", "F_p", "F_mu", "F_kappa", "F_gamma", "p_f")
         return {k: out[i].reshape(np.shape(nu)) for i, k in enumerate(keys)}
 
+    def transport(self, nu, temperature, *, diameter, density) -> dict[str, np.ndarray]:
+        """Dimensional coefficients at volume fraction ``nu`` and temperature (validated).
 
-@njit(cache=True)
+        Args:
+            nu: volume fraction [-], in [0, nu_max).
+            temperature: granular temperature T [m^2 s^-2], > 0.
+            diameter: particle diameter d [m], > 0.
+            density: particle density rho_s [kg m^-3], > 0.
+
+        Returns:
+            ``pressure`` (kinetic-collisional, rho_s T F_p) [Pa], ``viscosity``
+            (rho_s d sqrt(T) F_mu) [Pa s], ``conductivity`` (rho_s d sqrt(T)
+            F_kappa) [kg m^-1 s^-1], ``dissipation`` (rho_s T^1.5 F_gamma / d)
+            [W m^-3] and ``frictional_pressure`` [Pa], broadcast over the inputs.
+        """
+        nu = self.check_nu(nu)
+        temperature = check_positive("temperature", temperature)
+        d = check_positive("diameter", diameter)
+        rho = check_positive("density", density)
+        shape = np.broadcast_shapes(nu.shape, temperature.shape, d.shape, rho.shape)
+        c = self.coefficients(np.broadcast_to(nu, shape))
+        sqrt_t = np.sqrt(temperature)
+        return {
+            "pressure": rho * temperature * c["F_p"],
+            "viscosity": rho * d * sqrt_t * c["F_mu"],
+            "conductivity": rho * d * sqrt_t * c["F_kappa"],
+            "dissipation": rho * temperature * sqrt_t * c["F_gamma"] / d,
+            "frictional_pressure": c["p_f"],
+        }
+
+
+_LOCAL_ROLES = (*_KINETIC_ROLES, "frictional_pressure")
+_LOCAL_CACHE: dict[tuple, Callable] = {}
+
+
+# not cached: each model's ``local`` is a new function type, so an on-disk cache never
+# hits and its index would keep pickling types of models that were garbage-collected
+@njit
 def _loop(local, nus, out):
     for i in range(nus.size):
         out[:, i] = local(nus[i])
@@ -202,12 +254,13 @@ def _check_parameters(choices: dict[str, Choice], nu_max: float) -> None:
     }
     for (role, name), value in named.items():
         if name in ("beta", "exponent", "n", "p") and value < (1.0 if name == "beta" else 0.0):
-            msg = f"{name} of the {role} closure must be >= {1 if name == 'beta' else 0}, got {value}"
+            low = 1 if name == "beta" else 0
+            msg = f"{name} of the {role} closure must be >= {low}, got {value}"
             raise ValueError(msg)
         if name in ("fr", "coefficient", "c_eta", "g0_ref") and value <= 0:
             msg = f"{name} of the {role} closure must be > 0, got {value}"
             raise ValueError(msg)
-        if name == "nu_min":
+        if name in ("nu_min", "nu_freeze"):
             check_range(name, value, 0.0, nu_max, high_open=True)
         if name in ("delta", "shear_rate_reg") and value < 0:
             msg = f"{name} of the {role} closure must be >= 0, got {value}"
@@ -261,7 +314,7 @@ def ktgf_friction(
     frictional_pressure="johnson_jackson",
     frictional_viscosity="schaeffer",
     friction_angle_deg: float = 28.5,
-    shear_rate_reg: float = 1e-6,
+    shear_rate_reg: float = 1e-3,
     **params: float,
 ) -> Model:
     """Model 2: KTGF plus Johnson-Jackson frictional pressure and Schaeffer viscosity.

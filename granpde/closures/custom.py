@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 
 from numba import njit
@@ -10,6 +11,39 @@ from numba.core.registry import CPUDispatcher
 from ._registry import Closure
 
 _FD_STEP = 1e-7
+#: families whose signature :func:`custom_closure` knows, with their argument names
+SIGNATURES = {
+    "radial": ("nu", "nu_max", "par"),
+    "pressure": ("nu", "e", "g0", "par"),
+    "viscosity": ("nu", "e", "g0", "par"),
+    "conductivity": ("nu", "e", "g0", "par"),
+    "dissipation": ("nu", "e", "g0", "par"),
+    "frictional_pressure": ("nu", "par"),
+    "frictional_viscosity": ("p_f", "shear_rate", "par"),
+    "mu_i": ("inertial", "par"),
+}
+FAMILIES = tuple(SIGNATURES)
+
+
+def _check_arity(family: str, func: Callable, *, derivative: bool = False) -> None:
+    """A function (or its derivative) must take the family's positional arguments."""
+    py_func = func.py_func if isinstance(func, CPUDispatcher) else func
+    try:
+        signature = inspect.signature(py_func)
+    except (TypeError, ValueError):  # builtins and the like: leave it to numba
+        return
+    expected = SIGNATURES[family]
+    if derivative and expected[1:3] == ("e", "g0"):  # coefficient derivatives take dg0 too
+        expected = (*expected[:3], "dg0", "par")
+    try:
+        signature.bind(*expected)
+    except TypeError:
+        what = "derivative" if derivative else "closure"
+        msg = (
+            f"a {family} {what} must take {len(expected)} arguments "
+            f"({', '.join(expected)}), got {getattr(py_func, '__name__', 'function')}{signature}"
+        )
+        raise ValueError(msg) from None
 
 
 def _compiled(func: Callable) -> Callable:
@@ -38,15 +72,12 @@ def _fd_derivative(family: str, func: Callable) -> Callable:
             h = _FD_STEP * max(1.0, abs(x))
             return (func(x + h, par) - func(x - h, par)) / (2.0 * h)
 
-    elif family == "frictional_viscosity":
+    else:  # frictional_viscosity: derivative in the shear rate
 
         def deriv(p_f, rate, par):
             h = _FD_STEP * max(1.0, abs(rate))
             return (func(p_f, rate + h, par) - func(p_f, rate - h, par)) / (2.0 * h)
 
-    else:
-        msg = f"unknown closure family {family!r}"
-        raise ValueError(msg)
     return njit(deriv)
 
 
@@ -67,8 +98,21 @@ def custom_closure(
     The function must have the family's signature (see the family module).
     Without ``deriv`` a central finite-difference derivative is compiled.
     """
+    if family not in FAMILIES:
+        msg = f"unknown closure family {family!r}; known: {', '.join(FAMILIES)}"
+        raise ValueError(msg)
+    if not callable(func):
+        msg = f"func must be a function with the {family} signature, got {func!r}"
+        raise ValueError(msg)
+    _check_arity(family, func)
+    if deriv is not None:
+        _check_arity(family, deriv, derivative=True)
     if len(params) != len(defaults):
         msg = f"params {params} and defaults {defaults} must have the same length"
+        raise ValueError(msg)
+    low, high = nu_range
+    if not (0.0 <= low < (1.0 if high is None else high) <= 1.0):
+        msg = f"nu_range must satisfy 0 <= low < high <= 1 (high None: nu_max), got {nu_range}"
         raise ValueError(msg)
     compiled = _compiled(func)
     derivative = _compiled(deriv) if deriv is not None else _fd_derivative(family, compiled)

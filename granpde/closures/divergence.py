@@ -43,7 +43,8 @@ def bocquet_b1_prime(nu, e, g0, dg0, par):
     if g0 <= g0_ref:
         return dbase
     ratio = g0 / g0_ref
-    return dbase * ratio ** (beta - 1.0) + base * (beta - 1.0) * ratio ** (beta - 2.0) * dg0 / g0_ref
+    dratio = dg0 / g0_ref
+    return dbase * ratio ** (beta - 1.0) + base * (beta - 1.0) * ratio ** (beta - 2.0) * dratio
 
 
 @njit(cache=True)
@@ -63,13 +64,13 @@ def bocquet_b2_prime(nu, e, g0, dg0, par):
 @njit(cache=True)
 def bocquet_b3(nu, e, g0, par):
     c_eta, beta, nu_c = par[0], par[1], par[2]
-    return c_eta * (1.0 - nu / nu_c) ** (-beta)
+    return c_eta * ((nu_c - nu) / nu_c) ** (-beta)
 
 
 @njit(cache=True)
 def bocquet_b3_prime(nu, e, g0, dg0, par):
     c_eta, beta, nu_c = par[0], par[1], par[2]
-    return c_eta * beta / nu_c * (1.0 - nu / nu_c) ** (-beta - 1.0)
+    return c_eta * beta / nu_c * ((nu_c - nu) / nu_c) ** (-beta - 1.0)
 
 
 for _closure in (

@@ -99,7 +99,8 @@ for _closure in (
     ),
     Closure(
         "none", "frictional_pressure", no_pressure, no_pressure_prime,
-        reference="", provenance="", notes="no frictional pressure",
+        reference="switch-off model (no frictional stress), as OpenFOAM's 'none' models",
+        provenance="R", notes="no frictional pressure",
     ),
 ):
     FRICTIONAL_PRESSURE.register(_closure)
@@ -107,7 +108,7 @@ for _closure in (
 FRICTIONAL_VISCOSITY.register(
     Closure(
         "schaeffer", "frictional_viscosity", schaeffer_viscosity, schaeffer_viscosity_prime,
-        params=("phi", "shear_rate_reg"), defaults=(math.radians(28.5), 1e-6),
+        params=("phi", "shear_rate_reg"), defaults=(math.radians(28.5), 1e-3),
         reference="D. G. Schaeffer, J. Differ. Equations 66, 19 (1987)",
         provenance="V-code",
         notes="p_f sin(phi) / (2 sqrt(I2D)) with 2 sqrt(I2D) = |shear rate| in simple "

@@ -25,25 +25,32 @@ def carnahan_starling_prime(nu, nu_max, par):
     return (2.5 - nu) / (1.0 - nu) ** 4
 
 
+# Near the pole, 1 - nu/nu_max is formed as (nu_max - nu)/nu_max, which is exact for
+# nu close to nu_max, and 1 - c with c = (nu/nu_max)^(1/3) as (1 - c^3)/(1 + c + c^2):
+# both stay accurate, and nonzero, up to the last floating-point number below nu_max.
+
+
 @njit(cache=True)
 def lun_savage(nu, nu_max, par):
-    return (1.0 - nu / nu_max) ** (-2.5 * nu_max)
+    return ((nu_max - nu) / nu_max) ** (-2.5 * nu_max)
 
 
 @njit(cache=True)
 def lun_savage_prime(nu, nu_max, par):
-    return 2.5 * (1.0 - nu / nu_max) ** (-2.5 * nu_max - 1.0)
+    return 2.5 * ((nu_max - nu) / nu_max) ** (-2.5 * nu_max - 1.0)
 
 
 @njit(cache=True)
 def sinclair_jackson(nu, nu_max, par):
-    return 1.0 / (1.0 - (nu / nu_max) ** (1.0 / 3.0))
+    c = (nu / nu_max) ** (1.0 / 3.0)
+    return (1.0 + c + c * c) * nu_max / (nu_max - nu)
 
 
 @njit(cache=True)
 def sinclair_jackson_prime(nu, nu_max, par):
-    x = (nu / nu_max) ** (1.0 / 3.0)
-    return x / (3.0 * nu * (1.0 - x) ** 2)
+    c = (nu / nu_max) ** (1.0 / 3.0)
+    g0 = (1.0 + c + c * c) * nu_max / (nu_max - nu)
+    return c * g0 * g0 / (3.0 * nu)
 
 
 @njit(cache=True)
@@ -59,14 +66,16 @@ def ding_gidaspow_prime(nu, nu_max, par):
 @njit(cache=True)
 def ma_ahmadi(nu, nu_max, par):
     num = 1.0 + 2.5 * nu + 4.5904 * nu**2 + 4.515439 * nu**3
-    return num / (1.0 - (nu / nu_max) ** 3) ** 0.67802
+    x = nu / nu_max
+    return num / ((nu_max - nu) / nu_max * (1.0 + x + x * x)) ** 0.67802
 
 
 @njit(cache=True)
 def ma_ahmadi_prime(nu, nu_max, par):
     num = 1.0 + 2.5 * nu + 4.5904 * nu**2 + 4.515439 * nu**3
     dnum = 2.5 + 9.1808 * nu + 13.546317 * nu**2
-    den = 1.0 - (nu / nu_max) ** 3
+    x = nu / nu_max
+    den = (nu_max - nu) / nu_max * (1.0 + x + x * x)  # 1 - x^3
     dden = -3.0 * nu**2 / nu_max**3
     return dnum / den**0.67802 - 0.67802 * num * dden / den**1.67802
 

@@ -1,0 +1,145 @@
+"""``granpde solve`` on homogeneous simple-shear scene files."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from granpde import cli
+from granpde.scenes import SimpleShear, solve_simple_shear
+from granpde.testing import strategies as gst
+
+SCENE = """\
+[scene]
+kind = "simple_shear"
+
+[drive]
+shear_rate = {shear_rate}
+
+[material]
+diameter = {diameter}
+density = 2500.0
+restitution = {restitution}
+
+[confinement]
+fill = {fill}
+
+[model]
+family = "{family}"
+{model_extra}
+"""
+DEFAULTS = {
+    "shear_rate": 10.0,
+    "diameter": 1e-3,
+    "restitution": 0.9,
+    "fill": 0.55,
+    "family": "ktgf",
+    "model_extra": "",
+}
+
+
+def write_scene(tmp_path: Path, **changes) -> Path:
+    path = tmp_path / "scene.toml"
+    path.write_text(SCENE.format(**{**DEFAULTS, **changes}))
+    return path
+
+
+@pytest.mark.parametrize("family", ["ktgf", "ktgf_friction", "divergence"])
+def test_solve_writes_json(tmp_path, capsys, family):
+    out = tmp_path / "out" / "result.json"
+    assert cli.main(["solve", str(write_scene(tmp_path, family=family)), "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    scene = data["scene"]
+    assert scene["kind"] == "simple_shear"
+    assert scene["fill"] == 0.55
+    assert scene["model"]["family"] == family
+    expected = solve_simple_shear(
+        SimpleShear(gst.cached_model(family, restitution=0.9), 0.55, 10.0, 1e-3, 2500.0)
+    )
+    for key in ("temperature", "shear_stress", "pressure", "mu_eff"):
+        assert data[key] == pytest.approx(getattr(expected, key), rel=1e-12), key
+    assert data["mu_eff"] == pytest.approx(data["shear_stress"] / data["pressure"], rel=1e-12)
+    captured = capsys.readouterr()
+    assert f"wrote {out}" in captured.out
+    assert captured.err == ""
+
+
+BAD_SCENES = [
+    ({"fill": 0.7}, "fill"),
+    ({"fill": "nan"}, "fill"),
+    ({"fill": "-inf"}, "fill"),
+    ({"shear_rate": -1.0}, "shear_rate"),
+    ({"shear_rate": 0.0}, "shear_rate"),
+    ({"shear_rate": 1e200}, "floating-point range"),
+    ({"diameter": 0.0}, "diameter"),
+    ({"restitution": 1.5}, "restitution"),
+    ({"restitution": 1.0}, "restitution"),
+    ({"fill": '"dense"'}, "fill"),
+    ({"family": "nope"}, "unknown model family"),
+    ({"model_extra": 'radial = "nope"'}, "unknown radial closure"),
+    ({"model_extra": "beta = 0.5", "family": "divergence"}, "beta"),
+    ({"model_extra": "colour = 1"}, "colour"),
+    ({"model_extra": "[extra]"}, "unknown key"),
+    ({"model_extra": "restitution = ["}, "not valid TOML"),
+]
+
+
+@pytest.mark.parametrize(("changes", "match"), BAD_SCENES)
+def test_bad_scene_exits_2_with_one_line(tmp_path, capsys, changes, match):
+    out = tmp_path / "result.json"
+    assert cli.main(["solve", str(write_scene(tmp_path, **changes)), "--json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert err.startswith("granpde: ")
+    assert match in err
+    assert "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.toml"]  # no JSON, no temp file
+
+
+def test_missing_scene_file(tmp_path, capsys):
+    assert cli.main(["solve", str(tmp_path / "missing.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "does not exist" in err
+
+
+def test_unknown_scene_kind(tmp_path, capsys):
+    path = write_scene(tmp_path)
+    path.write_text(path.read_text().replace('"simple_shear"', '"vortex"'))
+    assert cli.main(["solve", str(path)]) == 2
+    assert "unknown scene kind 'vortex'" in capsys.readouterr().err
+
+
+def test_installed_entry_point(tmp_path):
+    exe = Path(sys.executable).with_name("granpde")
+    out = tmp_path / "result.json"
+    good = subprocess.run(
+        [str(exe), "solve", str(write_scene(tmp_path)), "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert good.returncode == 0, good.stderr
+    assert json.loads(out.read_text())["mu_eff"] == pytest.approx(0.30745, abs=1e-5)
+    bad_dir = tmp_path / "bad"
+    bad_dir.mkdir()
+    bad = subprocess.run(
+        [
+            str(exe),
+            "solve",
+            str(write_scene(bad_dir, fill=0.7)),
+            "--json",
+            str(bad_dir / "result.json"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert bad.returncode == 2
+    assert bad.stderr.count("\n") == 1
+    assert "fill" in bad.stderr
+    assert not (bad_dir / "result.json").exists()
