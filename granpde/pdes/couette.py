@@ -51,8 +51,16 @@ class CouettePDE(GranularPDEBase):
         ]
         return FieldCollection(fields)
 
-    def initial_state(self) -> FieldCollection:
-        """Newtonian velocity profile, homogeneous-shear temperature and fraction."""
+    def initial_state(self, guess: str = "uniform") -> FieldCollection:
+        """A first guess for the steady solver.
+
+        ``"uniform"``: Newtonian velocity profile with the homogeneous-shear
+        temperature and fraction. ``"band"``: the dense-limit shear band of
+        physics.md §6.3, with sqrt(T) decaying over the length
+        ``l = d sqrt(2 F_kappa / F_gamma)`` from the moving wall, the velocity
+        decaying like the shear heating allows, and nu from a uniform pressure
+        matching the confinement; far better for gaps much wider than ``l``.
+        """
         s = self.scene
         r_i, r_o = s.r_inner, s.r_outer
         om_i, om_o = s.wall_speed / r_i, s.outer_speed / r_o
@@ -62,7 +70,52 @@ class CouettePDE(GranularPDEBase):
         rate = s.speed_scale / s.gap
         nu = s.fill if s.fill is not None else self._fraction_at_pressure(s.pressure, rate)
         temp = self._shear_temperature(nu, rate)
-        return self.state_from_arrays(u, np.full_like(u, temp), np.full_like(u, nu))
+        if guess == "uniform" or s.model.restitution >= 1.0:
+            return self.state_from_arrays(u, np.full_like(u, temp), np.full_like(u, nu))
+        if guess != "band":
+            msg = f"unknown initial guess {guess!r}; known: uniform, band"
+            raise ValueError(msg)
+        return self._band_state(nu)
+
+    def band_length(self, nu: float) -> float:
+        """Dense-limit decay length of sqrt(T), d sqrt(2 F_kappa/F_gamma) [m]."""
+        c = self.scene.model.coefficients(min(nu, 0.999 * self.scene.model.nu_max))
+        return float(self.scene.diameter * np.sqrt(2.0 * c["F_kappa"] / c["F_gamma"]))
+
+    def _band_state(self, nu_mean: float) -> FieldCollection:
+        s = self.scene
+        y = self.r - s.r_inner
+        ell = self.band_length(nu_mean)
+        ell_u = ell / 2.0  # the shear rate decays faster than sqrt(T)
+        shape = np.exp(-y / ell_u)
+        end = np.exp(-s.gap / ell_u)
+        u = s.outer_speed + (s.wall_speed - s.outer_speed) * (shape - end) / (1.0 - end)
+        temp = self._shear_temperature(nu_mean, s.speed_scale / ell_u) * np.exp(-2.0 * y / ell)
+        if s.pressure is not None:
+            nu = self._fraction_profile(temp, s.pressure)
+        else:
+            w = self.r / self.r.sum()
+            lo, hi = 1e-12, 1e12
+            for _ in range(200):  # bisection on the (log) pressure level for the fill
+                mid = np.sqrt(lo * hi)
+                nu = self._fraction_profile(temp, mid)
+                lo, hi = (mid, hi) if w @ nu < s.fill else (lo, mid)
+                if hi / lo < 1.0 + 1e-10:
+                    break
+        return self.state_from_arrays(u, temp, nu)
+
+    def _fraction_profile(self, temp: np.ndarray, pressure: float) -> np.ndarray:
+        """nu(r) with p(nu, T(r)) = pressure, by bisection (p increases with nu)."""
+        s = self.scene
+        nu_max = s.model.nu_max
+        lo, hi = np.full_like(temp, 1e-9), np.full_like(temp, nu_max * (1.0 - 1e-12))
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            c = s.model.coefficients(mid)
+            high = s.density * temp * c["F_p"] + c["p_f"] > pressure
+            hi = np.where(high, mid, hi)
+            lo = np.where(high, lo, mid)
+        return 0.5 * (lo + hi)
 
     def _shear_temperature(self, nu: float, rate: float) -> float:
         s = self.scene

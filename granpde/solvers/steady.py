@@ -91,8 +91,12 @@ class SteadyProblem:
     def residual(self, y: np.ndarray) -> np.ndarray:
         """R in state order; with a constraint, its row replaces the field's last cell."""
         res = np.empty(self.shape)
-        _compiled.residual(self.rates, self.args, np.ascontiguousarray(y), *self._common(), res,
-                           self.scaled, *self._work)
+        try:
+            _compiled.residual(self.rates, self.args, np.ascontiguousarray(y), *self._common(),
+                               res, self.scaled, *self._work)
+        except ZeroDivisionError:  # a value rounded onto a pole (nu == nu_max): reject
+            res[...] = np.nan
+            self.scaled[...] = np.nan
         return res
 
     def constraint_row(self, y: np.ndarray) -> np.ndarray | None:
@@ -146,6 +150,9 @@ class SteadyProblem:
         out = self.template.copy()
         out.data[...] = self.transforms.to_x(y)[0]
         return out
+
+
+_ROUNDOFF = 1e-11  # largest change of a transformed unknown counted as "no change"
 
 
 def _implicit_step(prob, y0, r0, dtau, max_step, counter, jac0=None, max_inner=10):
@@ -205,6 +212,7 @@ def solve_steady(
     max_step: float = 2.0,
     spec: SteadySpec | None = None,
     monitor: Callable[[int, float, float], None] | None = None,
+    floor_tol: float = 1e-6,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -217,6 +225,9 @@ def solve_steady(
         max_step: largest change of a transformed unknown per step.
         spec: override of ``pde.steady_spec()``.
         monitor: called as ``monitor(iteration, residual, dtau)`` after each step.
+        floor_tol: a state whose residual is below this and that Newton no longer
+            changes (round-off floor, e.g. a jammed region with nu within 1e-12 of
+            nu_max) is accepted; its residual is reported as it is.
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
@@ -234,8 +245,10 @@ def solve_steady(
     norm = float(np.max(np.abs(prob.scaled)))
     history = [norm]
     counter = [1]
+    change = np.inf
     for iteration in range(1, max_iter + 1):
-        if norm < tol:
+        # converged, or stagnant at the round-off floor of a nearly converged state
+        if norm < tol or (norm < floor_tol and change < _ROUNDOFF):
             return SteadyResult(prob.state_from_y(y), norm, iteration - 1,
                                 time.perf_counter() - start, history, counter[0])
         while True:
@@ -249,6 +262,7 @@ def solve_steady(
                        f"max residual {norm:.3g} in {worst[0]} at cell {worst[1]}; "
                        f"history {', '.join(f'{v:.2e}' for v in history[-8:])}")
                 raise SteadyStateError(msg, history, worst)
+        change = float(np.max(np.abs(y_new - y)))
         y, res, jac0 = y_new, res_new, None
         norm = float(np.max(np.abs(prob.scaled)))
         history.append(norm)
