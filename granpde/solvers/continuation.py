@@ -77,6 +77,7 @@ def homotopy(make_pde: Callable[[float], object], start: float, target: float, *
         seconds=sum(r.seconds for r in stages),
         history=[v for r in stages for v in r.history],
         jacobians=sum(r.jacobians for r in stages),
+        stalled=final.stalled,
     )
 
 

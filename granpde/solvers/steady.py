@@ -45,6 +45,7 @@ class SteadyResult:
     seconds: float
     history: list[float] = field(default_factory=list)
     jacobians: int = 0
+    stalled: bool = False  # accepted at a round-off floor above tol (see floor_tol)
 
 
 def _rate_kernel(pde, state) -> tuple[Callable, tuple]:
@@ -152,7 +153,21 @@ class SteadyProblem:
         return out
 
 
-_ROUNDOFF = 1e-11  # largest change of a transformed unknown counted as "no change"
+_STALL = 8  # steps without halving the best residual that count as a stall
+_STEP_TOL = 1e-9  # a plain Newton step below this (in the transformed unknowns) is converged
+
+
+def _newton_step(prob, y, res, counter) -> float:
+    """Size of the plain Newton correction at ``y`` (largest change of an unknown)."""
+    ab = -prob.jacobian(y, res)
+    counter[0] += 1
+    rhs = prob.interleave(res)
+    if prob.cfield >= 0:
+        rhs[-1] = -res[prob.cfield, -1]
+    try:
+        return float(np.max(np.abs(BandedLU(ab, prob.constraint_row(y)).solve(rhs))))
+    except np.linalg.LinAlgError:
+        return np.inf
 
 
 def _implicit_step(prob, y0, r0, dtau, max_step, counter, jac0=None, max_inner=10):
@@ -212,7 +227,7 @@ def solve_steady(
     max_step: float = 2.0,
     spec: SteadySpec | None = None,
     monitor: Callable[[int, float, float], None] | None = None,
-    floor_tol: float = 1e-6,
+    floor_tol: float = 1e-3,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -225,9 +240,11 @@ def solve_steady(
         max_step: largest change of a transformed unknown per step.
         spec: override of ``pde.steady_spec()``.
         monitor: called as ``monitor(iteration, residual, dtau)`` after each step.
-        floor_tol: a state whose residual is below this and that Newton no longer
-            changes (round-off floor, e.g. a jammed region with nu within 1e-12 of
-            nu_max) is accepted; its residual is reported as it is.
+        floor_tol: a state whose residual stopped falling but is below this is
+            accepted if the plain Newton correction there is below 1e-9 (the
+            residual is then round-off in rates far larger than the state's own
+            time scale, as in nearly jammed regions); ``SteadyResult.stalled``
+            says so and the residual is reported as it is.
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
@@ -245,12 +262,16 @@ def solve_steady(
     norm = float(np.max(np.abs(prob.scaled)))
     history = [norm]
     counter = [1]
-    change = np.inf
+    best, stall = norm, 0
     for iteration in range(1, max_iter + 1):
-        # converged, or stagnant at the round-off floor of a nearly converged state
-        if norm < tol or (norm < floor_tol and change < _ROUNDOFF):
+        # converged, or stalled at the round-off floor of a nearly converged state
+        stalled = stall >= _STALL and norm < floor_tol and _newton_step(prob, y, res,
+                                                                         counter) < _STEP_TOL
+        if not stalled and stall >= _STALL:
+            stall = 0
+        if norm < tol or stalled:
             return SteadyResult(prob.state_from_y(y), norm, iteration - 1,
-                                time.perf_counter() - start, history, counter[0])
+                                time.perf_counter() - start, history, counter[0], stalled)
         while True:
             y_new, res_new, inner = _implicit_step(prob, y, res, dtau, max_step, counter, jac0)
             if y_new is not None:
@@ -262,9 +283,13 @@ def solve_steady(
                        f"max residual {norm:.3g} in {worst[0]} at cell {worst[1]}; "
                        f"history {', '.join(f'{v:.2e}' for v in history[-8:])}")
                 raise SteadyStateError(msg, history, worst)
-        change = float(np.max(np.abs(y_new - y)))
         y, res, jac0 = y_new, res_new, None
         norm = float(np.max(np.abs(prob.scaled)))
+        if norm > 0.5 * best:
+            stall += 1
+        else:
+            stall = 0
+        best = min(best, norm)
         history.append(norm)
         dtau = min(dtau * (10.0 if inner <= 2 else 3.0 if inner <= 4 else 1.0), 1e14)
         if monitor is not None:
