@@ -49,27 +49,30 @@ def _solve_simple_shear(data: dict, args) -> dict:
 
 def _solve_couette(data: dict, args) -> dict:
     from .analysis.couette import solve_couette
+    from .solvers.mu_i_couette import MuICouetteError
     from .solvers.steady import SteadyStateError
 
     scene, options = io.couette_from_dict(data)
     try:
         sol = solve_couette(scene, **options)
-    except SteadyStateError as err:
+    except (SteadyStateError, MuICouetteError) as err:
         raise SolverFailure(str(err)) from None
     v = scene.speed_scale
+    out = sol.to_dict()
     print(f"Couette cell, {scene.model.family} model, {scene.cells} cells, "
           f"V = {v:g} m/s, gap = {scene.gap_in_diameters():.1f} d")
     rows = [
-        ("shear_stress_inner", sol.shear_stress_inner, "Pa"),
-        ("torque_per_height", sol.torque_per_height, "N"),
+        ("shear_stress_inner", out["shear_stress_inner"], "Pa"),
+        ("torque_per_height", out["torque_per_height"], "N"),
         ("u/V at mid-gap", float(np.interp(0.5 * scene.gap, sol.r - scene.r_inner,
                                            sol.u_theta)) / v, "-"),
-        ("T at inner wall cell", float(sol.temperature[0]), "m^2/s^2"),
+        ("T at inner wall cell", None if sol.temperature is None else
+         float(sol.temperature[0]), "m^2/s^2"),
         ("nu range", f"{sol.nu.min():.4f} .. {sol.nu.max():.4f}", "-"),
-        ("mean fill", sol.inventory(), "-"),
-        ("residual", sol.result.residual, "-"),
-        ("iterations", sol.result.iterations, ""),
-        ("seconds", sol.result.seconds, "s"),
+        ("mean fill", out["mean_fill"], "-"),
+        ("residual", out["residual"], "-"),
+        ("iterations", out["iterations"], ""),
+        ("seconds", out["seconds"], "s"),
     ]
     for name, value, unit in rows:
         text = value if isinstance(value, str) else _fmt(value)
@@ -77,7 +80,7 @@ def _solve_couette(data: dict, args) -> dict:
     if args.plot:
         sol.plot(args.plot)
         print(f"wrote {args.plot}")
-    return sol.to_dict()
+    return out
 
 
 SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette}

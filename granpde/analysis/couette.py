@@ -12,6 +12,7 @@ from ..pdes.couette import CouettePDE
 from ..pdes.couette_kernel import FACE_ROWS
 from ..scenes.couette import Couette
 from ..solvers.continuation import WARM_DTAU, homotopy
+from ..solvers.mu_i_couette import MuIProfile, solve_mu_i_couette
 from ..solvers.steady import SteadyResult, solve_steady
 
 
@@ -111,35 +112,92 @@ class CouetteSolution:
         }
 
     def plot(self, path=None):
-        """Profiles of u/V, sqrt(T)/V, nu and p against distance in d."""
-        import matplotlib.pyplot as plt
-
-        v = self.scene.speed_scale
-        fig, axes = plt.subplots(1, 4, figsize=(13, 3.4), constrained_layout=True)
-        x = self.distance
-        for ax, y, label in zip(
-            axes,
-            (self.u_theta / v, np.sqrt(self.temperature) / v, self.nu, self.pressure),
-            (r"$u_\theta/V$", r"$\sqrt{T}/V$", r"$\nu$", r"$p$ [Pa]"),
-            strict=True,
-        ):
-            ax.plot(x, y)
-            ax.set_xlabel("distance from inner wall [d]")
-            ax.set_ylabel(label)
-        fig.suptitle(f"Couette cell, {self.scene.model.family}, V = {v:g} m/s")
-        if path is not None:
-            fig.savefig(path, dpi=120)
-        return fig
+        return plot_solution(self, path)
 
 
-def solve_couette(scene: Couette, initial=None, **solver_options) -> CouetteSolution:
+@dataclass(frozen=True)
+class MuICouetteSolution:
+    """The exact mu(I) Couette state, with the interface of :class:`CouetteSolution`.
+
+    There is no granular temperature in mu(I): ``temperature`` is None.
+    """
+
+    scene: Couette
+    profile: MuIProfile
+
+    r = property(lambda self: self.profile.r)
+    u_theta = property(lambda self: self.profile.u_theta)
+    nu = property(lambda self: self.profile.nu)
+    shear_rate = property(lambda self: self.profile.shear_rate)
+    temperature = None
+
+    @property
+    def pressure(self) -> np.ndarray:
+        return np.full_like(self.profile.r, self.profile.pressure)
+
+    @property
+    def shear_stress_inner(self) -> float:
+        return self.profile.stress_ratio_inner * self.profile.pressure
+
+    @property
+    def torque_per_height(self) -> float:
+        return 2.0 * math.pi * self.scene.r_inner**2 * self.shear_stress_inner
+
+    @property
+    def distance(self) -> np.ndarray:
+        return (self.r - self.scene.r_inner) / self.scene.diameter
+
+    def inventory(self) -> float:
+        return float(self.r @ self.nu / self.r.sum())
+
+    def plot(self, path=None):
+        return plot_solution(self, path)
+
+    def to_dict(self) -> dict:
+        return {
+            "r": self.r, "u_theta": self.u_theta, "temperature": None, "nu": self.nu,
+            "pressure": self.pressure, "shear_rate": self.shear_rate,
+            "inertial_number": self.profile.inertial_number,
+            "shear_stress_inner": self.shear_stress_inner,
+            "torque_per_height": self.torque_per_height, "mean_fill": self.inventory(),
+            "residual": 0.0, "iterations": 0, "seconds": self.profile.seconds,
+            "scene": self.scene.describe(),
+        }
+
+
+def plot_solution(sol, path=None):
+    """Profiles of u/V, sqrt(T)/V, nu and p against distance from the inner wall in d."""
+    import matplotlib.pyplot as plt
+
+    v = sol.scene.speed_scale
+    panels = [(sol.u_theta / v, r"$u_\theta/V$")]
+    if sol.temperature is not None:
+        panels.append((np.sqrt(sol.temperature) / v, r"$\sqrt{T}/V$"))
+    panels += [(sol.nu, r"$\nu$"), (sol.pressure, r"$p$ [Pa]")]
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.3 * len(panels), 3.4),
+                             constrained_layout=True)
+    for ax, (y, label) in zip(axes, panels, strict=True):
+        ax.plot(sol.distance, y)
+        ax.set_xlabel("distance from inner wall [d]")
+        ax.set_ylabel(label)
+        ax.ticklabel_format(axis="y", useOffset=False)
+    fig.suptitle(f"Couette cell, {sol.scene.model.family}, V = {v:g} m/s")
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
+def solve_couette(scene: Couette, initial=None, **solver_options):
     """Steady state of a Couette scene; ``initial`` may be a previous solution (warm start).
 
     From a cold start, a model with regularised friction is reached by
     continuation in its regularisation ``shear_rate_reg``, from the mean
     shear rate of the cell down to the model's value (the sharp Coulomb
-    transition is too steep for Newton from a poor guess).
+    transition is too steep for Newton from a poor guess). The mu(I) cell has
+    an exact solution (:mod:`granpde.solvers.mu_i_couette`).
     """
+    if scene.model.family == "mu_i":
+        return MuICouetteSolution(scene, solve_mu_i_couette(scene))
     pde = CouettePDE(scene)
     if isinstance(initial, CouetteSolution):
         initial = initial.state

@@ -114,10 +114,11 @@ class Couette:
         if not isinstance(self.cells, int) or isinstance(self.cells, bool) or self.cells < 8:
             msg = f"cells must be an integer >= 8, got {self.cells!r}"
             raise ValueError(msg)
-        if not self.model.is_kinetic:
+        if not self.model.is_kinetic and (self.inner.slips or self.outer.slips
+                                          or self.centrifugal):
             msg = (
-                f"the Couette cell solves kinetic-theory models "
-                f"(ktgf, ktgf_friction, divergence), not {self.model.family!r}"
+                f"the {self.model.family} Couette cell is solved for no-slip walls without "
+                "the centrifugal term (set slip = 'no_slip' and centrifugal = false)"
             )
             raise ValueError(msg)
         if (self.fill is None) == (self.pressure is None):
@@ -132,7 +133,7 @@ class Couette:
         if not isinstance(self.centrifugal, bool):
             msg = f"centrifugal must be true or false, got {self.centrifugal!r}"
             raise ValueError(msg)
-        if self.model.restitution >= 1.0 and not self._has_heat_sink():
+        if self.model.is_kinetic and self.model.restitution >= 1.0 and not self._has_heat_sink():
             msg = (
                 "with restitution = 1 the cell has no heat sink: fix a wall temperature or "
                 "use Johnson-Jackson walls with wall_restitution < 1"
