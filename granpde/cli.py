@@ -124,6 +124,24 @@ def cmd_table(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    """The paper's comparison: all families in the default Couette cell, figures and tables."""
+    from .analysis.comparison import ComparisonSetup, run_comparison
+    from .analysis.report import summary_text, write_report
+
+    setup = ComparisonSetup.quick() if args.quick else ComparisonSetup()
+    g = setup.describe()
+    print(f"comparison cell: gap {g['gap_in_diameters']:g} d (d = {setup.diameter:g} m), "
+          f"fill {setup.fill:g} or pressure {setup.pressure:g} Pa, "
+          f"{len(setup.speeds)} wall speeds {min(setup.speeds):g}..{max(setup.speeds):g} m/s, "
+          f"{setup.cells} cells")
+    result = run_comparison(setup, progress=not args.no_progress)
+    print(summary_text(result))
+    for path in write_report(result, args.out):
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="granpde", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -132,6 +150,13 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--json", type=Path, help="write the result as JSON")
     solve.add_argument("--plot", type=Path, help="write the profiles as PNG (Couette)")
     solve.set_defaults(func=cmd_solve)
+    compare = sub.add_parser("compare", help="the paper's comparison of the model families in "
+                             "a Couette cell (figures, CSV, JSON)")
+    compare.add_argument("--out", type=Path, default=Path("granpde-output"),
+                         help="output folder (default: granpde-output)")
+    compare.add_argument("--quick", action="store_true", help="4 speeds, 60 cells")
+    compare.add_argument("--no-progress", action="store_true", help="no progress bar")
+    compare.set_defaults(func=cmd_compare)
     table = sub.add_parser("table", help="homogeneous-shear table of the model families")
     table.add_argument("--shear-rate", type=float, default=10.0, help="1/s")
     table.add_argument("--diameter", type=float, default=1e-3, help="m")

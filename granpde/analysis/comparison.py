@@ -1,0 +1,251 @@
+"""The paper's comparison: the model families in a Couette cell against the experiments.
+
+:func:`run_comparison` solves a documented default cell (:class:`ComparisonSetup`)
+for every family, over a sweep of wall speeds, with fill and pressure
+confinement and with no-slip and Johnson-Jackson walls, and judges each
+family against the verified experimental facts (:mod:`granpde.experiments`).
+Figures and tables are made by :mod:`granpde.report`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .. import experiments, models
+from ..scenes.couette import Couette, Wall
+from ..solvers.mu_i_couette import MuICouetteError
+from ..solvers.steady import SteadyStateError
+from . import regimes
+from .couette import solve_couette
+
+FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
+CONFINEMENTS = ("fill", "pressure")
+WALLS = ("no_slip", "johnson_jackson")
+
+
+@dataclass(frozen=True)
+class ComparisonSetup:
+    """The default cell of the comparison (SI units).
+
+    A gap of 20 glass-bead diameters (d = 1 mm, rho_s = 2500 kg/m^3, e = 0.9)
+    between cylinders of 50 and 70 mm, sheared by the inner one: the order of
+    magnitude of the Couette cells of Bocquet, Losert et al. and of the
+    Chalmers cell (their exact geometry is not known here, physics.md §10).
+    Fill 0.6 (closed cell; mu(I) with its dilatancy law needs a dense fill) or an outer-wall pressure of 1 kPa; wall speeds
+    over three decades around 1 m/s. The wall study puts a Johnson-Jackson
+    wall (specularity 0.5, wall restitution 0.9) at the sheared inner
+    cylinder, where the stress scale of physics.md §6.3 comes from; the outer
+    wall stays no-slip and adiabatic.
+    """
+
+    r_inner: float = 0.05
+    r_outer: float = 0.07
+    diameter: float = 1e-3
+    density: float = 2500.0
+    restitution: float = 0.9
+    fill: float = 0.6
+    pressure: float = 1000.0
+    reference_speed: float = 1.0
+    speeds: tuple[float, ...] = tuple(float(v) for v in np.geomspace(0.01, 10.0, 7))
+    cells: int = 120
+    families: tuple[str, ...] = FAMILIES
+    specularity: float = 0.5
+    wall_restitution: float = 0.9
+
+    @classmethod
+    def quick(cls) -> ComparisonSetup:
+        """A smaller run for tests and a first look (4 speeds, 60 cells)."""
+        return cls(speeds=tuple(float(v) for v in np.geomspace(0.01, 10.0, 4)), cells=60)
+
+    def model(self, family: str) -> models.Model:
+        return models.build(family, restitution=self.restitution)
+
+    def wall(self, kind: str) -> Wall:
+        if kind == "no_slip":
+            return Wall()
+        return Wall("johnson_jackson", "johnson_jackson", specularity=self.specularity,
+                    wall_restitution=self.wall_restitution)
+
+    def scene(self, family: str, speed: float, confinement: str, walls: str) -> Couette:
+        conf = {"fill": self.fill} if confinement == "fill" else {"pressure": self.pressure}
+        return Couette(self.model(family), self.r_inner, self.r_outer, speed, self.diameter,
+                       self.density, inner=self.wall(walls), outer=Wall(), cells=self.cells,
+                       **conf)
+
+    def cases(self) -> list[tuple[str, str, str]]:
+        """(family, confinement, walls) combinations; mu(I) is solved with no-slip walls."""
+        return [(f, c, w) for f in self.families for c in CONFINEMENTS for w in WALLS
+                if not (f == "mu_i" and w != "no_slip")]
+
+    def sweep_order(self) -> list[float]:
+        """Speeds from the reference outwards, so each solve warm-starts from a neighbour."""
+        speeds = sorted(self.speeds)
+        ref = int(np.argmin(np.abs(np.log(np.array(speeds) / self.reference_speed))))
+        return speeds[ref:] + speeds[:ref][::-1]
+
+    def describe(self) -> dict:
+        out = asdict(self)
+        out["gap_in_diameters"] = (self.r_outer - self.r_inner) / self.diameter
+        return out
+
+
+@dataclass
+class Sweep:
+    """Solutions of one (family, confinement, walls) case over the wall speeds."""
+
+    family: str
+    confinement: str
+    walls: str
+    solutions: dict[float, object] = field(default_factory=dict)
+    failures: dict[float, str] = field(default_factory=dict)
+
+    @property
+    def speeds(self) -> list[float]:
+        return sorted(self.solutions)
+
+    def ordered(self, reference: float) -> list:
+        """Solutions with the one closest to ``reference`` first."""
+        speeds = sorted(self.solutions, key=lambda v: abs(np.log(v / reference)))
+        return [self.solutions[v] for v in speeds]
+
+    def stresses(self) -> tuple[np.ndarray, np.ndarray]:
+        v = np.array(self.speeds)
+        return v, np.array([self.solutions[s].shear_stress_inner for s in v])
+
+
+def run_sweep(setup: ComparisonSetup, family: str, confinement: str, walls: str,
+              tick: Callable[[], None] = lambda: None) -> Sweep:
+    """Solve one case at every speed, warm-starting along :meth:`ComparisonSetup.sweep_order`.
+
+    A speed that fails from its neighbour is approached through up to
+    ``_HALVINGS`` intermediate (geometric-mean) speeds before it counts as failed.
+    """
+    sweep = Sweep(family, confinement, walls)
+    for speed in setup.sweep_order():
+        near = min(sweep.solutions, key=lambda v: abs(np.log(v / speed)), default=None)
+        previous = None if near is None else sweep.solutions[near]
+        sol, error = _solve(setup, family, confinement, walls, speed, previous, near)
+        if sol is None:
+            sweep.failures[speed] = error
+        else:
+            sweep.solutions[speed] = sol
+        tick()
+    return sweep
+
+
+_HALVINGS = 3
+
+
+def _solve(setup, family, confinement, walls, speed, previous, previous_speed):
+    """(solution, None) or (None, the last error message)."""
+    scene = setup.scene(family, speed, confinement, walls)
+    try:
+        return solve_couette(scene, initial=previous), None
+    except (SteadyStateError, MuICouetteError) as err:
+        error = str(err)
+    if previous is None:
+        return None, error
+    path = np.geomspace(previous_speed, speed, 2 + 2**_HALVINGS - 1)[1:]
+    state = previous
+    try:
+        for v in path:
+            state = solve_couette(setup.scene(family, float(v), confinement, walls),
+                                  initial=state)
+    except (SteadyStateError, MuICouetteError) as err:
+        try:
+            return solve_couette(scene), None
+        except (SteadyStateError, MuICouetteError):
+            return None, str(err)
+    return state, None
+
+
+@dataclass
+class FamilySummary:
+    """What the comparison found for one family (no-slip walls, fill confinement)."""
+
+    family: str
+    analysis: dict | None
+    velocity_length: float | None
+    temperature_length: float | None
+    fluctuation_exponent: float | None
+    stress_exponent: dict[str, float | None]
+    fractions: dict[str, float] | None
+    verdicts: dict[str, dict]
+
+
+@dataclass
+class ComparisonResult:
+    setup: ComparisonSetup
+    sweeps: dict[tuple[str, str, str], Sweep]
+    summaries: dict[str, FamilySummary]
+    wall_table: list[dict]
+
+    def reference(self, family: str, confinement: str = "fill", walls: str = "no_slip"):
+        sweep = self.sweeps[(family, confinement, walls)]
+        return sweep.ordered(self.setup.reference_speed)[0] if sweep.solutions else None
+
+
+def _value(fit) -> float | None:
+    return fit.value if fit is not None and fit.ok else None
+
+
+def summarize(setup: ComparisonSetup, sweeps: dict) -> tuple[dict, list[dict]]:
+    """Per-family summaries and the wall-condition table of fact 5."""
+    summaries = {}
+    for family in setup.families:
+        main = sweeps[(family, "fill", "no_slip")]
+        if not main.solutions:
+            summaries[family] = FamilySummary(family, None, None, None, None, {}, None, {})
+            continue
+        ordered = main.ordered(setup.reference_speed)
+        ref = ordered[0]
+        analysis = regimes.analyze(ref)
+        exponents = {}
+        for conf in CONFINEMENTS:
+            v, tau = sweeps[(family, conf, "no_slip")].stresses()
+            exponents[conf] = _value(regimes.stress_exponent(v, tau)) if v.size >= 2 else None
+        verdicts = experiments.check_facts(ordered)
+        pressure_sweep = sweeps[(family, "pressure", "no_slip")]
+        if len(pressure_sweep.solutions) >= 2:  # fact 5 in the confinement that allows it
+            verdicts["rate_independent_stress_pressure"] = (
+                experiments.check_rate_independent_stress(list(pressure_sweep.solutions.values())))
+        summaries[family] = FamilySummary(
+            family=family,
+            analysis=analysis.as_dict(),
+            velocity_length=_value(analysis.decays["velocity"]),
+            temperature_length=_value(analysis.decays["fluctuation"]),
+            fluctuation_exponent=_value(analysis.exponent),
+            stress_exponent=exponents,
+            fractions=dict(analysis.fractions),
+            verdicts={k: v.as_dict() for k, v in verdicts.items()},
+        )
+    wall_table = []
+    for (family, conf, walls), sweep in sorted(sweeps.items()):
+        verdict = experiments.check_rate_independent_stress(list(sweep.solutions.values()))
+        wall_table.append({"family": family, "confinement": conf, "walls": walls,
+                           "stress_exponent": verdict.value,
+                           "reproduces_fact_5": verdict.reproduced,
+                           "solved_speeds": len(sweep.solutions),
+                           "failed_speeds": len(sweep.failures)})
+    return summaries, wall_table
+
+
+def run_comparison(setup: ComparisonSetup | None = None, *, progress: bool = True
+                   ) -> ComparisonResult:
+    """Solve every case of ``setup`` and summarise (figures: :mod:`granpde.report`)."""
+    from tqdm.auto import tqdm
+
+    setup = setup or ComparisonSetup()
+    cases = setup.cases()
+    bar = tqdm(total=len(cases) * len(setup.speeds), disable=not progress, unit="solve",
+               desc="comparison")
+    sweeps = {}
+    for case in cases:
+        bar.set_postfix_str("/".join(case))
+        sweeps[case] = run_sweep(setup, *case, tick=lambda: bar.update())
+    bar.close()
+    summaries, wall_table = summarize(setup, sweeps)
+    return ComparisonResult(setup, sweeps, summaries, wall_table)
