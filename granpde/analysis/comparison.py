@@ -34,8 +34,9 @@ class ComparisonSetup:
     between cylinders of 50 and 70 mm, sheared by the inner one: the order of
     magnitude of the Couette cells of Bocquet, Losert et al. and of the
     Chalmers cell (their exact geometry is not known here, physics.md §10).
-    Fill 0.6 (closed cell; mu(I) with its dilatancy law needs a dense fill) or an outer-wall pressure of 1 kPa; wall speeds
-    over three decades around 1 m/s. The wall study puts a Johnson-Jackson
+    Fill 0.6 (closed cell; mu(I) with its dilatancy law needs a dense fill)
+    or an outer-wall pressure of 1 kPa; wall speeds over three decades
+    around 1 m/s. The wall study puts a Johnson-Jackson
     wall (specularity 0.5, wall restitution 0.9) at the sheared inner
     cylinder, where the stress scale of physics.md §6.3 comes from; the outer
     wall stays no-slip and adiabatic.
