@@ -106,6 +106,7 @@ class CouetteSolution:
             "slip_speed_outer": self.slip_speed[1],
             "mean_fill": self.inventory(),
             "residual": self.result.residual,
+            "stalled": self.result.stalled,
             "iterations": self.result.iterations,
             "seconds": self.result.seconds,
             "scene": self.scene.describe(),
