@@ -123,7 +123,7 @@ class Model:
             raise ValueError(msg)
         nu = self.check_nu(nu)
         flat = np.atleast_1d(nu).astype(float).ravel()
-        out = _evaluate(self.local, flat)
+        out = _evaluate(self.local, flat, self.nu_max)
         keys = ("g0", "F_p", "F_mu", "F_kappa", "F_gamma", "p_f")
         return {k: out[i].reshape(np.shape(nu)) for i, k in enumerate(keys)}
 
@@ -165,38 +165,67 @@ _LOCAL_CACHE: dict[tuple, Callable] = {}
 # not cached: each model's ``local`` is a new function type, so an on-disk cache never
 # hits and its index would keep pickling types of models that were garbage-collected
 @njit
-def _loop(local, nus, out):
+def _loop(local, nus, nu_max, out):
     for i in range(nus.size):
-        out[:, i] = local(nus[i])
+        out[:, i] = local(nus[i], nu_max - nus[i])
 
 
-def _evaluate(local, nus):
+def _evaluate(local, nus, nu_max):
     out = np.empty((6, nus.size))
-    _loop(local, nus, out)
+    _loop(local, nus, nu_max, out)
     return out
 
 
+def _radial_with_gap(closure: Closure) -> Callable:
+    if closure.gap_func is not None:
+        return closure.gap_func
+    func = closure.func
+
+    @njit
+    def with_gap(nu, gap, nu_max, par):
+        return func(nu, nu_max, par)
+
+    return with_gap
+
+
+def _pressure_with_gap(closure: Closure) -> Callable:
+    if closure.gap_func is not None:
+        return closure.gap_func
+    func = closure.func
+
+    @njit
+    def with_gap(nu, gap, par):
+        return func(nu, par)
+
+    return with_gap
+
+
 def make_local(model: Model) -> Callable:
-    """Compile the per-point closure bundle used by kernels and by :meth:`Model.coefficients`."""
+    """Compile ``local(nu, gap) -> (g0, F_p, F_mu, F_kappa, F_gamma, p_f)``.
+
+    ``gap`` is the packing gap ``nu_max - nu``, passed separately so that
+    closures with a pole at packing stay accurate where it is tiny.
+    Used by the kernels and by :meth:`Model.coefficients`.
+    """
     e, nu_max = model.restitution, model.nu_max
     c = model.choices
-    g0f, g0p = c["radial"].closure.func, c["radial"].array
+    g0f, g0p = _radial_with_gap(c["radial"].closure), c["radial"].array
     fp, fpp = c["pressure"].closure.func, c["pressure"].array
     fm, fmp = c["viscosity"].closure.func, c["viscosity"].array
     fk, fkp = c["conductivity"].closure.func, c["conductivity"].array
     fg, fgp = c["dissipation"].closure.func, c["dissipation"].array
-    pf, pfp = c["frictional_pressure"].closure.func, c["frictional_pressure"].array
+    pf, pfp = _pressure_with_gap(c["frictional_pressure"].closure), c["frictional_pressure"].array
 
     @njit
-    def local(nu):
-        g0 = g0f(nu, nu_max, g0p)
+    def local(nu, gap):
+        g0 = g0f(nu, gap, nu_max, g0p)
         return (
             g0,
             fp(nu, e, g0, fpp),
             fm(nu, e, g0, fmp),
             fk(nu, e, g0, fkp),
             fg(nu, e, g0, fgp),
-            pf(nu, pfp),
+            pf(nu, gap, pfp),
         )
 
     return local

@@ -47,7 +47,7 @@ class CouetteSolution:
     @cached_property
     def _fluxes(self):
         faces = np.empty((len(FACE_ROWS), self.scene.cells + 1))
-        walls = np.empty(6)
+        walls = np.empty(8)
         pressure = self.pde.kernel.fluxes(np.ascontiguousarray(self.state.data), faces, walls)
         return dict(zip(FACE_ROWS, faces, strict=True)), walls, pressure
 
@@ -64,7 +64,7 @@ class CouetteSolution:
     def slip_speed(self) -> tuple[float, float]:
         """Slip speeds at the inner and outer wall [m/s]."""
         walls = self._fluxes[1]
-        return float(walls[0]), float(walls[3])
+        return float(walls[0]), float(walls[4])
 
     @property
     def shear_stress_inner(self) -> float:

@@ -32,6 +32,10 @@ class Closure:
         nu_range: validity interval of the volume fraction; ``None`` as upper
             end means "below the model's packing limit nu_max".
         notes: short remarks (singularities, quirks of peers' implementations).
+        gap_func: optional form of ``func`` that also takes the packing gap
+            ``nu_max - nu`` as an argument, right after ``nu``, for closures with
+            a pole at packing: kernels that know the gap to full precision (a
+            jammed region can sit within 1e-12 of nu_max) use it.
     """
 
     name: str
@@ -44,6 +48,7 @@ class Closure:
     provenance: str = ""
     nu_range: tuple[float, float | None] = (0.0, None)
     notes: str = ""
+    gap_func: Callable | None = None
 
     def par(self, **values: float) -> np.ndarray:
         """Parameter array for the compiled call, from defaults and overrides."""

@@ -23,11 +23,16 @@ FRICTIONAL_VISCOSITY = Registry("frictional_viscosity", "mu_f(p_f, shear_rate, p
 
 
 @njit(cache=True)
-def johnson_jackson(nu, par):
-    fr, n, p, nu_min, nu_max, delta = par[0], par[1], par[2], par[3], par[4], par[5]
+def johnson_jackson_gap(nu, gap, par):
+    fr, n, p, nu_min, delta = par[0], par[1], par[2], par[3], par[5]
     if nu <= nu_min:
         return 0.0
-    return fr * (nu - nu_min) ** n / max(nu_max - nu, delta) ** p
+    return fr * (nu - nu_min) ** n / max(gap, delta) ** p
+
+
+@njit(cache=True)
+def johnson_jackson(nu, par):
+    return johnson_jackson_gap(nu, par[4] - nu, par)
 
 
 @njit(cache=True)
@@ -82,6 +87,7 @@ def schaeffer_viscosity_prime(p_f, shear_rate, par):
 for _closure in (
     Closure(
         "johnson_jackson", "frictional_pressure", johnson_jackson, johnson_jackson_prime,
+        gap_func=johnson_jackson_gap,
         params=("fr", "n", "p", "nu_min", "nu_max", "delta"),
         defaults=(0.05, 2.0, 5.0, 0.5, 0.63, 0.0),
         reference="P. C. Johnson and R. Jackson, J. Fluid Mech. 176, 67 (1987)",

@@ -31,8 +31,13 @@ def carnahan_starling_prime(nu, nu_max, par):
 
 
 @njit(cache=True)
+def lun_savage_gap(nu, gap, nu_max, par):
+    return (gap / nu_max) ** (-2.5 * nu_max)
+
+
+@njit(cache=True)
 def lun_savage(nu, nu_max, par):
-    return ((nu_max - nu) / nu_max) ** (-2.5 * nu_max)
+    return lun_savage_gap(nu, nu_max - nu, nu_max, par)
 
 
 @njit(cache=True)
@@ -41,9 +46,14 @@ def lun_savage_prime(nu, nu_max, par):
 
 
 @njit(cache=True)
-def sinclair_jackson(nu, nu_max, par):
+def sinclair_jackson_gap(nu, gap, nu_max, par):
     c = (nu / nu_max) ** (1.0 / 3.0)
-    return (1.0 + c + c * c) * nu_max / (nu_max - nu)
+    return (1.0 + c + c * c) * nu_max / gap
+
+
+@njit(cache=True)
+def sinclair_jackson(nu, nu_max, par):
+    return sinclair_jackson_gap(nu, nu_max - nu, nu_max, par)
 
 
 @njit(cache=True)
@@ -51,6 +61,11 @@ def sinclair_jackson_prime(nu, nu_max, par):
     c = (nu / nu_max) ** (1.0 / 3.0)
     g0 = (1.0 + c + c * c) * nu_max / (nu_max - nu)
     return c * g0 * g0 / (3.0 * nu)
+
+
+@njit(cache=True)
+def ding_gidaspow_gap(nu, gap, nu_max, par):
+    return 0.6 * sinclair_jackson_gap(nu, gap, nu_max, par)
 
 
 @njit(cache=True)
@@ -64,10 +79,15 @@ def ding_gidaspow_prime(nu, nu_max, par):
 
 
 @njit(cache=True)
-def ma_ahmadi(nu, nu_max, par):
+def ma_ahmadi_gap(nu, gap, nu_max, par):
     num = 1.0 + 2.5 * nu + 4.5904 * nu**2 + 4.515439 * nu**3
     x = nu / nu_max
-    return num / ((nu_max - nu) / nu_max * (1.0 + x + x * x)) ** 0.67802
+    return num / (gap / nu_max * (1.0 + x + x * x)) ** 0.67802
+
+
+@njit(cache=True)
+def ma_ahmadi(nu, nu_max, par):
+    return ma_ahmadi_gap(nu, nu_max - nu, nu_max, par)
 
 
 @njit(cache=True)
@@ -81,11 +101,16 @@ def ma_ahmadi_prime(nu, nu_max, par):
 
 
 @njit(cache=True)
-def torquato(nu, nu_max, par):
+def torquato_gap(nu, gap, nu_max, par):
     nu_f = par[0]
     if nu < nu_f:
         return carnahan_starling(nu, nu_max, par)
-    return carnahan_starling(nu_f, nu_max, par) * (nu_max - nu_f) / (nu_max - nu)
+    return carnahan_starling(nu_f, nu_max, par) * (nu_max - nu_f) / gap
+
+
+@njit(cache=True)
+def torquato(nu, nu_max, par):
+    return torquato_gap(nu, nu_max - nu, nu_max, par)
 
 
 @njit(cache=True)
@@ -104,13 +129,14 @@ for _closure in (
         notes="no divergence at random close packing: g0(0.63) = 13.5; ignores nu_max",
     ),
     Closure(
-        "lun_savage", "radial", lun_savage, lun_savage_prime,
+        "lun_savage", "radial", lun_savage, lun_savage_prime, gap_func=lun_savage_gap,
         reference="C. K. K. Lun and S. B. Savage, Acta Mech. 63, 15 (1986)",
         provenance="V-code",
         notes="power-law divergence (nu_max - nu)^(-2.5 nu_max)",
     ),
     Closure(
         "sinclair_jackson", "radial", sinclair_jackson, sinclair_jackson_prime,
+        gap_func=sinclair_jackson_gap,
         reference=(
             "S. Ogawa, A. Umemura, N. Oshima, ZAMP 31, 483 (1980); "
             "J. L. Sinclair and R. Jackson, AIChE J. 35, 1473 (1989)"
@@ -120,20 +146,20 @@ for _closure in (
         "unlike OpenFOAM, g0 is not frozen above the friction onset",
     ),
     Closure(
-        "ding_gidaspow", "radial", ding_gidaspow, ding_gidaspow_prime,
+        "ding_gidaspow", "radial", ding_gidaspow, ding_gidaspow_prime, gap_func=ding_gidaspow_gap,
         reference="J. Ding and D. Gidaspow, AIChE J. 36, 523 (1990)",
         provenance="M",
         notes="3/5 of Sinclair-Jackson; g0(0) = 0.6",
     ),
     Closure(
-        "ma_ahmadi", "radial", ma_ahmadi, ma_ahmadi_prime,
+        "ma_ahmadi", "radial", ma_ahmadi, ma_ahmadi_prime, gap_func=ma_ahmadi_gap,
         reference="D. Ma and G. Ahmadi, J. Chem. Phys. 84, 3449 (1986)",
         provenance="V-code",
         notes="exponent 0.67802, packing limit 0.64356 in the original; cubic "
         "coefficient 4.5904 (the hard-sphere virial value; MFiX prints 4.5094)",
     ),
     Closure(
-        "torquato", "radial", torquato, torquato_prime,
+        "torquato", "radial", torquato, torquato_prime, gap_func=torquato_gap,
         params=("nu_freeze",), defaults=(0.49,),
         reference="S. Torquato, Phys. Rev. E 51, 3170 (1995)",
         provenance="M",

@@ -158,6 +158,7 @@ class CouettePDE(GranularPDEBase):
             stencil=1,
             constraint=constraint,
             exact_block=(0, self.kernel.momentum_jacobian),
+            complements=True,
         )
 
     # readable numpy version of the kernel --------------------------------------------

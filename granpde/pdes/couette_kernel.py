@@ -21,7 +21,9 @@ are conserved exactly, and the discrete system is scale-free under
 
 Wall-face coefficients use second-order extrapolations of :math:`\log T` and
 :math:`\operatorname{logit}(\nu/\nu_{max})`, which stay in range by
-construction.
+construction. The state may carry a fourth row, the packing gap
+:math:`\nu_{max}-\nu` to full precision (the steady solver supplies it from
+its logit unknown); closures with a pole at packing then use it.
 """
 
 from __future__ import annotations
@@ -50,10 +52,21 @@ def _no_friction_prime(p_f, rate, par):
 
 
 @njit(cache=True)
-def _logit_extrapolate(nu0, nu1, nu_max):
-    z0 = math.log(nu0 / (nu_max - nu0))
-    z1 = math.log(nu1 / (nu_max - nu1))
-    return nu_max / (1.0 + math.exp(-(1.5 * z0 - 0.5 * z1)))
+def _logit_extrapolate(nu0, gap0, nu1, gap1, nu_max):
+    """Wall fraction and packing gap from logit(nu/nu_max) extrapolated to the wall."""
+    z = 1.5 * math.log(nu0 / gap0) - 0.5 * math.log(nu1 / gap1)
+    if z > 0.0:
+        gap = nu_max * math.exp(-z) / (1.0 + math.exp(-z))
+        return nu_max - gap, gap
+    return nu_max / (1.0 + math.exp(-z)), nu_max / (1.0 + math.exp(z))
+
+
+@njit(cache=True)
+def packing_gaps(data, nu_max):
+    """nu_max - nu: the fourth data row when the caller supplies it (full precision)."""
+    if data.shape[0] > 3:
+        return data[3]
+    return nu_max - data[2]
 
 
 @njit(cache=True)
@@ -106,8 +119,8 @@ class Kernel:
     """The compiled kernels of one scene, bound to its grid and parameters.
 
     ``fluxes(data, faces, walls)`` fills the rows of :data:`FACE_ROWS` on the
-    ``cells + 1`` faces and ``walls`` = (slip speed, wall temperature, wall nu)
-    of the inner then outer wall, and returns the cell pressure;
+    ``cells + 1`` faces and ``walls`` = (slip speed, wall temperature, wall nu,
+    wall packing gap) of the inner then outer wall, and returns the cell pressure;
     ``rates(data, out)`` is the PDE's right-hand side;
     ``momentum_jacobian(data, lower, diag, upper)`` the exact derivative of
     the rate of ``u`` with respect to ``u``.
@@ -162,18 +175,20 @@ def _build(scene: Couette):
             return guess
         lo, hi = min(0.0, guess), max(0.0, guess)
         x = 0.5 * (lo + hi)
-        for _ in range(200):
+        for _ in range(200):  # Newton safeguarded by bisection on a monotone function
             mf = muf(p_f, x, muf_par)
             f = (mu + kh + mf) * x - k_jj * s
+            if f == 0.0:
+                return x
             if f > 0.0:
                 hi = x
             else:
                 lo = x
+            if hi - lo <= 1e-15 * max(abs(lo), abs(hi)):
+                break
             df = mu + kh + mf + x * mufp(p_f, x, muf_par)
             step = x - f / df
-            x = step if lo < step < hi else 0.5 * (lo + hi)
-            if hi - lo <= 1e-15 * max(abs(lo), abs(hi)) or f == 0.0:
-                break
+            x = step if lo <= step <= hi else 0.5 * (lo + hi)
         return x
 
     @njit
@@ -182,16 +197,17 @@ def _build(scene: Couette):
                                                   par[5], par[6], par[7])
         muf_par = par[14:]
         u, T, nu = data[0], data[1], data[2]
+        gap = packing_gaps(data, nu_max)
         n = u.size
         G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
         p = np.empty(n)
         for i in range(n):
-            c = local(nu[i])
+            c = local(nu[i], gap[i])
             p[i] = rho * T[i] * c[1] + c[5]
         for k in range(1, n):
             nf = 0.5 * (nu[k - 1] + nu[k])
             tf = 0.5 * (T[k - 1] + T[k])
-            c = local(nf)
+            c = local(nf, 0.5 * (gap[k - 1] + gap[k]))
             rate = r_f[k] * (u[k] / r_c[k] - u[k - 1] / r_c[k - 1]) / h
             mu = rho * d * math.sqrt(tf) * c[2]
             tau_f = muf(c[5], rate, muf_par) * rate
@@ -215,9 +231,9 @@ def _build(scene: Couette):
                 slip, jjt, fix = slip_o, jjt_o, fix_o
                 tv, spec, loss = par[11], par[12], par[13]
                 s = u_out - r_f[n] * u[n - 1] / r_c[n - 1]
-            nw = _logit_extrapolate(nu[i0], nu[i1], nu_max)
+            nw, gw = _logit_extrapolate(nu[i0], gap[i0], nu[i1], gap[i1], nu_max)
             tw = tv if fix else _log_extrapolate(T[i0], T[i1])
-            c = local(nw)
+            c = local(nw, gw)
             mu = rho * d * math.sqrt(tw) * c[2]
             k_jj = _JJ * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
             rate = wall_shear_rate(slip, k_jj, s, mu, c[5], h, muf_par)
@@ -238,9 +254,10 @@ def _build(scene: Couette):
             else:
                 Q[k] = 0.0
             J[k] = 0.0
-            walls[3 * side] = u_slip
-            walls[3 * side + 1] = tw
-            walls[3 * side + 2] = nw
+            walls[4 * side] = u_slip
+            walls[4 * side + 1] = tw
+            walls[4 * side + 2] = nw
+            walls[4 * side + 3] = gw
         if outlet:
             i = n - 1
             mob = c_m * d / math.sqrt(rho * 0.5 * (p[i] + p_out))
@@ -259,25 +276,26 @@ def _build(scene: Couette):
         h, rho, d = par[0], par[1], par[2]
         muf_par = par[14:]
         u, T, nu = data[0], data[1], data[2]
+        gap = packing_gaps(data, nu_max)
         n = u.size
         dg_hi = np.zeros(n + 1)  # d G_k / d u_k      (cell above face k)
         dg_lo = np.zeros(n + 1)  # d G_k / d u_{k-1}  (cell below face k)
         for k in range(1, n):
-            c = local(0.5 * (nu[k - 1] + nu[k]))
+            c = local(0.5 * (nu[k - 1] + nu[k]), 0.5 * (gap[k - 1] + gap[k]))
             tf = 0.5 * (T[k - 1] + T[k])
             rate = r_f[k] * (u[k] / r_c[k] - u[k - 1] / r_c[k - 1]) / h
             slope = stress_slope(rho * d * math.sqrt(tf) * c[2], c[5], rate, muf_par)
             dg_hi[k] = r_f[k] ** 3 * slope / (r_c[k] * h)
             dg_lo[k] = -(r_f[k] ** 3) * slope / (r_c[k - 1] * h)
         faces = np.empty((6, n + 1))
-        walls = np.empty(6)
+        walls = np.empty(8)
         fluxes(data, faces, walls, r_c, r_f, par)
         for side in range(2):
             k, i0 = (0, 0) if side == 0 else (n, n - 1)
             slip = slip_i if side == 0 else slip_o
             spec = par[9] if side == 0 else par[12]
-            nw, tw = walls[3 * side + 2], walls[3 * side + 1]
-            c = local(nw)
+            tw, nw, gw = walls[4 * side + 1], walls[4 * side + 2], walls[4 * side + 3]
+            c = local(nw, gw)
             rate = faces[4, k]
             slope = stress_slope(rho * d * math.sqrt(tw) * c[2], c[5], rate, muf_par)
             ds_du = r_f[k] / r_c[i0] * (1.0 if side == 0 else -1.0)
@@ -301,11 +319,12 @@ def _build(scene: Couette):
         h, rho, d = par[0], par[1], par[2]
         n = data.shape[1]
         faces = np.empty((6, n + 1))
-        walls = np.empty(6)
+        walls = np.empty(8)
         fluxes(data, faces, walls, r_c, r_f, par)
         T, nu = data[1], data[2]
+        gap = packing_gaps(data, nu_max)
         for i in range(n):
-            c = local(nu[i])
+            c = local(nu[i], gap[i])
             heat = 0.5 * (faces[1, i] * r_f[i] + faces[1, i + 1] * r_f[i + 1]) / r_c[i]
             loss = rho * T[i] ** 1.5 * c[4] / d
             out[0, i] = (faces[0, i + 1] - faces[0, i]) / (r_c[i] ** 2 * h * rho * nu[i])

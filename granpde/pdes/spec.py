@@ -51,6 +51,8 @@ class SteadySpec:
             fills the exact tridiagonal derivative of that field's rate with
             respect to itself; it replaces the finite-difference entries (for
             terms too steep for finite differences, such as regularised friction).
+        complements: the rate kernel accepts, after the fields, one extra data
+            row per ``logit`` field holding ``upper - x`` to full precision.
     """
 
     fields: tuple[FieldSpec, ...]
@@ -58,12 +60,13 @@ class SteadySpec:
     stencil: int = 1
     constraint: tuple[int, np.ndarray, float] | None = None
     exact_block: tuple[int, object] | None = None
+    complements: bool = False
 
     @classmethod
     def default(cls, state) -> SteadySpec:
         """Identity transforms scaled by each field's magnitude: for any py-pde PDE."""
         fields = []
-        for i, f in enumerate(state):
+        for i, f in enumerate(getattr(state, "fields", [state])):
             scale = float(np.max(np.abs(f.data))) or 1.0
             fields.append(FieldSpec(f.label or f"field{i}", scale=scale))
         return cls(tuple(fields))

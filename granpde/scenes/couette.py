@@ -17,6 +17,8 @@ from .._checks import check_positive, check_range, check_scalar
 from ..models import Model
 
 SLIP_CONDITIONS = ("no_slip", "johnson_jackson")
+#: wall speeds beyond this (far beyond any granular flow) are rejected as input errors
+MAX_SPEED = 1e4
 TEMPERATURE_CONDITIONS = ("adiabatic", "fixed", "johnson_jackson")
 
 
@@ -108,6 +110,10 @@ class Couette:
         check_positive("diameter", self.diameter)
         check_positive("density", self.density)
         check_positive("radial_mobility", self.radial_mobility)
+        for name in ("wall_speed", "outer_speed"):
+            if abs(getattr(self, name)) > MAX_SPEED:
+                msg = f"|{name}| must be <= {MAX_SPEED:g} m/s, got {getattr(self, name)!r}"
+                raise ValueError(msg)
         if self.wall_speed == self.outer_speed:
             msg = "wall_speed must differ from outer_speed: the cell must be sheared"
             raise ValueError(msg)

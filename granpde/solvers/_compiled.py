@@ -8,9 +8,14 @@ as 0 (identity, scaled), 1 (log) and 2 (logit with an upper bound).
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from numba import njit
+from numba.core.errors import NumbaExperimentalFeatureWarning
+
+# kernels are passed to these loops as first-class functions, on purpose
+warnings.filterwarnings("ignore", "First-class function type", NumbaExperimentalFeatureWarning)
 
 IDENTITY, LOG, LOGIT = 0, 1, 2
 _EPS = math.sqrt(np.finfo(np.float64).eps)
@@ -18,7 +23,10 @@ _EPS = math.sqrt(np.finfo(np.float64).eps)
 
 @njit(cache=True)
 def to_x(y, kinds, scale, upper, x, dxdy):
+    """x(y) and dx/dy; rows of ``x`` beyond those of ``y`` receive ``upper - x`` of the
+    logit fields in order, to full precision (kernels that take complements use them)."""
     nf, nc = y.shape
+    extra = nf
     for f in range(nf):
         for i in range(nc):
             if kinds[f] == IDENTITY:
@@ -28,8 +36,14 @@ def to_x(y, kinds, scale, upper, x, dxdy):
                 x[f, i] = math.exp(y[f, i])
                 dxdy[f, i] = x[f, i]
             else:
-                x[f, i] = upper[f] / (1.0 + math.exp(-y[f, i]))
-                dxdy[f, i] = x[f, i] * (upper[f] - x[f, i]) / upper[f]
+                q = math.exp(-abs(y[f, i]))
+                low, high = upper[f] * q / (1.0 + q), upper[f] / (1.0 + q)
+                x[f, i], rest = (high, low) if y[f, i] > 0 else (low, high)
+                dxdy[f, i] = x[f, i] * rest / upper[f]
+                if extra < x.shape[0]:
+                    x[extra, i] = rest
+        if kinds[f] == LOGIT and extra < x.shape[0]:
+            extra += 1
 
 
 # functions taking a kernel as argument are compiled per kernel type and not cached on
@@ -61,9 +75,10 @@ def residual(rates, args, y, kinds, scale, upper, tscale, cfield, weights, targe
 
 @njit
 def banded_jacobian(rates, args, y, r0, kinds, scale, upper, tscale, cfield, weights, target,
-                    stencil, order, ab):
+                    stencil, order, complements, ab):
     """Band storage ``ab[bw + I - J, J] = dR_I/dy_J`` in cell-interleaved, ``order``-permuted
-    unknowns; ``n_fields * (2 stencil + 1)`` residual evaluations."""
+    unknowns; ``n_fields * (2 stencil + 1)`` residual evaluations; ``complements`` extra
+    rows of x for the kernel (see :func:`to_x`)."""
     nf, nc = y.shape
     bw = nf * (stencil + 1) - 1
     period = 2 * stencil + 1
@@ -74,7 +89,7 @@ def banded_jacobian(rates, args, y, r0, kinds, scale, upper, tscale, cfield, wei
     yp = y.copy()
     res = np.empty_like(y)
     scaled = np.empty_like(y)
-    x = np.empty_like(y)
+    x = np.empty((nf + complements, nc))
     dxdy = np.empty_like(y)
     rate = np.empty_like(y)
     steps = np.zeros(nc)
@@ -101,3 +116,9 @@ def banded_jacobian(rates, args, y, r0, kinds, scale, upper, tscale, cfield, wei
 def rhs_adaptor(data, out, rhs):
     """Wrap a py-pde numba right-hand side ``rhs(data, t)`` as ``rates(data, out, rhs)``."""
     out[:] = rhs(data, 0.0)
+
+
+@njit
+def scalar_rhs_adaptor(data, out, rhs):
+    """The same for a PDE whose state is one ScalarField (data of shape (cells,))."""
+    out[0, :] = rhs(data[0], 0.0)

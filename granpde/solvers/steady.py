@@ -52,7 +52,10 @@ def _rate_kernel(pde, state) -> tuple[Callable, tuple]:
     """The compiled ``rates(data, out, *args)`` of a granpde PDE or any py-pde PDE."""
     if hasattr(pde, "rate_kernel"):
         return pde.rate_kernel()
-    return _compiled.rhs_adaptor, (pde.make_pde_rhs(state, backend="numba"),)
+    rhs = pde.make_pde_rhs(state, backend="numba")
+    if state.data.ndim == 1:
+        return _compiled.scalar_rhs_adaptor, (rhs,)
+    return _compiled.rhs_adaptor, (rhs,)
 
 
 _KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compiled.LOGIT}
@@ -62,8 +65,9 @@ class SteadyProblem:
     """The residual R(y) (rates of the unknowns times the time scale) of a PDE."""
 
     def __init__(self, pde, state, spec: SteadySpec | None = None):
-        if state.data.ndim != 2:
-            msg = "the steady solver handles 1-D grids (data of shape (fields, cells))"
+        if state.grid.num_axes != 1 or state.data.ndim not in (1, 2) or (
+                state.data.ndim == 2 and state.data.shape[1:] != state.grid.shape):
+            msg = "the steady solver handles scalar fields or collections of them on 1-D grids"
             raise ValueError(msg)
         self.spec = spec or (pde.steady_spec() if hasattr(pde, "steady_spec")
                              else SteadySpec.default(state))
@@ -71,7 +75,7 @@ class SteadyProblem:
         self.transforms = Transforms(self.spec)
         self.rates, self.args = _rate_kernel(pde, state)
         self.template = state
-        self.shape = state.data.shape
+        self.shape = (1, state.data.size) if state.data.ndim == 1 else state.data.shape
         nf = self.shape[0]
         self.kinds = np.array([_KINDS[f.transform] for f in self.spec.fields])
         self.order = list(range(nf))
@@ -82,7 +86,10 @@ class SteadyProblem:
         self.order_array = np.array(self.order)
         self.bw = nf * (self.spec.stencil + 1) - 1
         self.scaled = np.empty(self.shape)
-        self._work = [np.empty(self.shape) for _ in range(3)]
+        self.complements = int(np.sum(self.kinds == _compiled.LOGIT)) if self.spec.complements \
+            else 0
+        x = np.empty((nf + self.complements, self.shape[1]))
+        self._work = [x, np.empty(self.shape), np.empty(self.shape)]
 
     def _common(self):
         t = self.transforms
@@ -121,7 +128,8 @@ class SteadyProblem:
         """dR/dy in band storage (interleaved, permuted unknowns)."""
         ab = np.empty((2 * self.bw + 1, y.size))
         _compiled.banded_jacobian(self.rates, self.args, np.ascontiguousarray(y), r0,
-                                  *self._common(), self.spec.stencil, self.order_array, ab)
+                                  *self._common(), self.spec.stencil, self.order_array,
+                                  self.complements, ab)
         if self.spec.exact_block is not None:
             self._insert_exact_block(ab, y)
         return ab
@@ -149,7 +157,7 @@ class SteadyProblem:
 
     def state_from_y(self, y: np.ndarray):
         out = self.template.copy()
-        out.data[...] = self.transforms.to_x(y)[0]
+        out.data[...] = self.transforms.to_x(y)[0].reshape(out.data.shape)
         return out
 
 
@@ -253,8 +261,8 @@ def solve_steady(
     if state is None:
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec)
-    prob.transforms.check_domain(state.data, prob.labels)
-    y = prob.transforms.to_y(np.asarray(state.data, dtype=float))
+    prob.transforms.check_domain(state.data.reshape(prob.shape), prob.labels)
+    y = prob.transforms.to_y(np.asarray(state.data, dtype=float).reshape(prob.shape))
     # first use compiles the kernels: that is not part of the solve time
     res = prob.residual(y)
     jac0 = prob.jacobian(y, res)
@@ -278,6 +286,10 @@ def solve_steady(
                 break
             dtau *= 0.25
             if dtau < 1e-12:
+                prob.residual(y)  # restore the diagnostics of the current state
+                if norm < floor_tol and _newton_step(prob, y, res, counter) < _STEP_TOL:
+                    return SteadyResult(prob.state_from_y(y), norm, iteration - 1,
+                                        time.perf_counter() - start, history, counter[0], True)
                 worst = prob.worst()
                 msg = (f"pseudo time step collapsed after {iteration} iterations; "
                        f"max residual {norm:.3g} in {worst[0]} at cell {worst[1]}; "
