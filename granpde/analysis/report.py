@@ -212,10 +212,10 @@ def summary_text(result: ComparisonResult) -> str:
             ("static", "fraction_quasi_static"), ("liquid", "fraction_dense_liquid"),
             ("gas", "fraction_gas_like")]
     rows = summary_rows(result)
-    out.write("  ".join(f"{h:>14s}" if i == 0 else f"{h:>8s}" for i, (h, _) in enumerate(cols))
+    out.write("  ".join(f"{h:>14s}" if i == 0 else f"{h:>9s}" for i, (h, _) in enumerate(cols))
               + "\n")
     for row in rows:
-        out.write("  ".join(f"{_cell(row[k]):>14s}" if i == 0 else f"{_cell(row[k]):>8s}"
+        out.write("  ".join(f"{_cell(row[k]):>14s}" if i == 0 else f"{_cell(row[k]):>9s}"
                             for i, (_, k) in enumerate(cols)) + "\n")
     out.write("\nexperimental facts (value that decides in brackets):\n")
     for fact in experiments.FACTS:
