@@ -162,7 +162,7 @@ class SteadyProblem:
 
 
 _STALL = 8  # steps without halving the best residual that count as a stall
-_STEP_TOL = 1e-7  # a plain Newton step below this (in the transformed unknowns) is converged
+_STEP_TOL = 1e-9  # a plain Newton step below this (in the transformed unknowns) is converged
 
 
 def _newton_step(prob, y, res, counter) -> float:
@@ -235,7 +235,7 @@ def solve_steady(
     max_step: float = 2.0,
     spec: SteadySpec | None = None,
     monitor: Callable[[int, float, float], None] | None = None,
-    floor_tol: float = 1e-3,
+    floor_tol: float = 1e-6,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -249,7 +249,7 @@ def solve_steady(
         spec: override of ``pde.steady_spec()``.
         monitor: called as ``monitor(iteration, residual, dtau)`` after each step.
         floor_tol: a state whose residual stopped falling but is below this is
-            accepted if the plain Newton correction there is below 1e-7 (the
+            accepted if the plain Newton correction there is below 1e-9 (the
             residual is then round-off in rates far larger than the state's own
             time scale, as in nearly jammed regions); ``SteadyResult.stalled``
             says so and the residual is reported as it is.
