@@ -1,0 +1,137 @@
+"""Benchmarks: speed against error, and a stability suite of hard cases.
+
+* :mod:`.cases`: the named catalogue of hard Couette cases (``fast`` marks the CI subset);
+* :mod:`.suite`: run a case on three grids (observed order, conservation, range);
+* :mod:`.conservation`: torque, inventory and energy balances of any CouetteSolution;
+* :mod:`.exact`: scenes with exact solutions (Newtonian, homogeneous shear, dense limit);
+* :mod:`.bvp`: the same cell as an ODE boundary-value problem for ``solve_bvp``;
+* :mod:`.steppers`: granpde's and py-pde's time steppers run to a steady state;
+* :mod:`.workprecision`: the work-precision report (PNG, JSON, Markdown);
+* :mod:`.regularisation`: sensitivity to every regularisation parameter.
+
+Run everything with :func:`run` or ``granpde bench [--quick] [--out DIR]``
+(``python -m granpde.bench`` works too). Heavy modules load on use.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+__all__ = ["add_parser", "main", "run"]
+
+DEFAULT_OUT = "bench-out"
+
+
+def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
+        suite: bool | None = None) -> dict[str, Path]:
+    """Write the work-precision, regularisation and hard-case reports into ``out_dir``.
+
+    Args:
+        quick: the quick configuration (about a minute and a half on 2 cores) instead of
+            the full one (see benchmarks/README.md for its time).
+        out_dir: output folder (created).
+        log: progress printer.
+        suite: run the hard-case suite too (default: only in the full report).
+
+    Returns:
+        The written files by kind.
+    """
+    from . import regularisation, workprecision
+
+    start = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    report = workprecision.run_report(quick, log=log)
+    paths = workprecision.write(report, out)
+    reg = regularisation.report(quick, log=log)
+    paths["regularisation_json"] = out / "regularisation.json"
+    paths["regularisation_md"] = out / "regularisation.md"
+    paths["regularisation_json"].write_text(
+        json.dumps(workprecision._jsonable(reg), indent=1))
+    paths["regularisation_md"].write_text(regularisation.markdown(reg))
+    if suite if suite is not None else not quick:
+        rows = run_suite(log=log)
+        paths["hard_cases_json"] = out / "hard_cases.json"
+        paths["hard_cases_md"] = out / "hard_cases.md"
+        paths["hard_cases_json"].write_text(json.dumps(workprecision._jsonable(rows),
+                                                       indent=1))
+        paths["hard_cases_md"].write_text(suite_markdown(rows))
+    log(f"granpde bench: {'quick' if quick else 'full'} report in "
+        f"{time.perf_counter() - start:.0f} s")
+    return paths
+
+
+def run_suite(names=None, log=print) -> list[dict]:
+    """Every hard case (or ``names``) through :func:`.suite.run_case`."""
+    from . import cases, suite
+
+    rows = []
+    for case in cases.CASES.values():
+        if names is not None and case.name not in names:
+            continue
+        log(f"[hard cases] {case.name}")
+        start = time.perf_counter()
+        res = suite.run_case(case)
+        row = res.as_dict()
+        row.update(description=case.description, expect=case.expect, fast=case.fast,
+                   family=case.family, seconds_total=time.perf_counter() - start,
+                   all_physical=res.all_physical)
+        rows.append(row)
+    return rows
+
+
+def suite_markdown(rows: list[dict]) -> str:
+    """The hard-case table."""
+    lines = ["# Hard cases", "",
+             "Three grids (N, 2N, 4N), steady tol 1e-10; order = log2 of the ratio of "
+             "successive differences of tau_i; balances: largest relative error over the "
+             "grids (torque spread, inventory, global energy).", "",
+             "| case | family | fast | expect | status | grids | order | torque | inventory | "
+             "energy | physical | time [s] | message |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        bal = {k: max((b.get(k) or 0.0) for b in r["balances"]) if r["balances"] else None
+               for k in ("torque", "inventory", "energy")}
+        msg = (r["message"] or "").replace("|", "/")
+        if len(msg) > 140:
+            msg = msg[:137] + "..."
+        order = r["order"]
+        lines.append(
+            f"| {r['name']} | {r['family']} | {'yes' if r['fast'] else ''} | {r['expect']} | "
+            f"{r['status']} | {r['cells']} | "
+            f"{'-' if order is None or order != order else format(order, '.2f')} | "
+            + " | ".join("-" if v is None else f"{v:.0e}" for v in bal.values())
+            + f" | {r['all_physical']} | {r['seconds_total']:.2f} | {msg} |")
+    return "\n".join(lines) + "\n"
+
+
+def _cmd(args) -> int:
+    paths = run(quick=args.quick, out_dir=args.out)
+    for kind, path in paths.items():
+        print(f"wrote {path} ({kind})")
+    return 0
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``granpde bench [--quick] [--out DIR]`` on an argparse subparsers object."""
+    bench = subparsers.add_parser(
+        "bench", help="work-precision report, regularisation sensitivity and hard cases")
+    bench.add_argument("--quick", action="store_true",
+                       help="the quick configuration (under two minutes on 2 cores)")
+    bench.add_argument("--out", type=Path, default=Path(DEFAULT_OUT),
+                       help=f"output folder (default {DEFAULT_OUT})")
+    bench.set_defaults(func=_cmd)
+    return bench
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m granpde.bench [--quick] [--out DIR]``."""
+    parser = argparse.ArgumentParser(prog="granpde bench")
+    sub = parser.add_subparsers(dest="command")
+    add_parser(sub)
+    args = parser.parse_args(["bench", *(argv if argv is not None else
+                                         __import__("sys").argv[1:])])
+    return args.func(args)

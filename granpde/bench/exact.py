@@ -1,0 +1,214 @@
+r"""Couette scenes with exact solutions, for errors that need no reference grid.
+
+* :func:`newtonian` (cylindrical, exact at any curvature): user closures with
+  constant viscosity and conductivity coefficients and no dissipation, both
+  walls held at a temperature so high (:data:`NEWTONIAN_T_WALL` = 1e8 V^2) that
+  the shear heating changes T by ~V^2/4, a relative 2.5e-9; then
+  :math:`\mu = \rho_s d\sqrt{T_w}` is uniform and :math:`u = ar + b/r`,
+  :math:`\tau_i = 2\mu|b|/R_i^2`. (A huge conductivity instead would put the
+  residual's round-off floor, ~kappa eps/h^2, above the tolerance.)
+* :func:`homogeneous` (physics.md §8): the planar limit (:math:`R_i = 10^6` m,
+  ``W/R_i = 2e-8``) of a KTGF cell with adiabatic no-slip walls is uniform
+  shear at :math:`\dot\gamma = V/W`; T, tau and p are those of
+  :func:`~granpde.scenes.simple_shear.solve_simple_shear`. The finite-volume
+  scheme reproduces a linear profile exactly, so the error is the curvature,
+  O(W/R_i), at every grid size.
+* :func:`dense_limit` (physics.md §6.3): user closures of the exact dense-limit
+  form (:math:`F_p = c_p/\epsilon`, :math:`F_\kappa = c_\kappa/\epsilon`,
+  :math:`F_\gamma = (1-e^2)c_\Gamma/\epsilon`, :math:`F_\mu = c_\eta\epsilon^{-\beta}`,
+  :math:`\epsilon = \nu_c - \nu`), pressure confinement, an adiabatic moving
+  wall, planar limit (:math:`R_i = 10^6` m). The semi-infinite solution
+  :math:`\sqrt T = w_{max}\cosh^{-1/(\beta-1)}[(\beta-1)y/\ell]` is exact on the
+  gap :math:`W = 4\ell` when the outer wall is held at its temperature
+  :math:`T(W)` and the wall speed is :math:`\int_0^W\dot\gamma\,dy`.
+
+Each function returns an :class:`ExactCase`: ``scene(cells)`` and the exact
+inner-wall stress and profiles.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+from scipy.integrate import quad
+
+from .. import models
+from ..scenes.couette import Couette, Wall
+from ..scenes.simple_shear import SimpleShear, solve_simple_shear
+
+#: wall temperature of the Newtonian case in units of V^2 (T uniform to ~ V^2/(4 T_w))
+NEWTONIAN_T_WALL = 1e8
+#: dense-limit constants (physics.md §6.3)
+C_P, C_KAPPA, C_GAMMA, C_ETA, BETA, NU_C = 1.0, 1.0, 1.0, 1.0, 1.75, 0.63
+
+
+@dataclass(frozen=True)
+class ExactCase:
+    """A scene family with its exact solution.
+
+    Attributes:
+        name: ``"newtonian"``, ``"homogeneous"`` or ``"dense_limit"``.
+        description: one line.
+        scene: ``cells -> Couette``.
+        tau_inner: exact |tau_r_theta| at the inner wall [Pa].
+        profiles: ``r -> {"u_theta": ..., "temperature": ...}`` (exact, SI).
+        floor: the error the exact solution itself leaves (curvature, truncation).
+    """
+
+    name: str
+    description: str
+    scene: Callable[[int], Couette]
+    tau_inner: float
+    profiles: Callable[[np.ndarray], dict]
+    floor: float
+
+
+# Newtonian -------------------------------------------------------------------------------
+def _unit_viscosity(nu, e, g0, par):
+    return 1.0
+
+
+def _unit_conductivity(nu, e, g0, par):
+    return 1.0
+
+
+def _no_dissipation(nu, e, g0, par):
+    return 0.0
+
+
+@cache
+def _newtonian_model() -> models.Model:
+    # one model object: user closures compile once per model (numba types are per function)
+    return models.ktgf(viscosity=_unit_viscosity, conductivity=_unit_conductivity,
+                       dissipation=_no_dissipation)
+
+
+@cache
+def newtonian() -> ExactCase:
+    """Constant-viscosity Couette flow between r = 50 and 70 mm (no slip, V = 1 m/s)."""
+    model = _newtonian_model()
+    r_i, r_o, v, d, rho = 0.05, 0.07, 1.0, 2e-3, 2500.0
+    t_wall = NEWTONIAN_T_WALL * v**2
+    wall = Wall(temperature="fixed", value=t_wall)
+    mu = rho * d * math.sqrt(t_wall)
+    om = v / r_i
+    a = -om * r_i**2 / (r_o**2 - r_i**2)
+    b = om * r_i**2 * r_o**2 / (r_o**2 - r_i**2)
+
+    def scene(cells: int) -> Couette:
+        return Couette(model, r_i, r_o, v, d, rho, fill=0.55, inner=wall, outer=wall,
+                       cells=cells)
+
+    def profiles(r):
+        r = np.asarray(r, dtype=float)
+        return {"u_theta": a * r + b / r, "temperature": np.full_like(r, t_wall)}
+
+    return ExactCase("newtonian", "constant viscosity (user closures), u = a r + b/r",
+                     scene, 2.0 * mu * abs(b) / r_i**2, profiles,
+                     floor=0.25 * v**2 / t_wall)
+
+
+# homogeneous shear ----------------------------------------------------------------------
+@cache
+def homogeneous(family: str = "ktgf", fill: float = 0.55) -> ExactCase:
+    """Planar-limit cell (R_i = 1e6 m, W = 20 mm, V = 1 m/s) against physics.md §8."""
+    model = models.build(family)
+    r_i, gap, v, d, rho = 1e6, 0.02, 1.0, 2e-3, 2500.0
+    exact = solve_simple_shear(SimpleShear(model, fill, v / gap, d, rho))
+
+    def scene(cells: int) -> Couette:
+        return Couette(model, r_i, r_i + gap, v, d, rho, fill=fill, cells=cells)
+
+    def profiles(r):
+        r = np.asarray(r, dtype=float)
+        return {"u_theta": v * (1.0 - (r - r_i) / gap),
+                "temperature": np.full_like(r, exact.temperature)}
+
+    return ExactCase("homogeneous", f"{family}, planar limit W/R = {gap / r_i:.0e}: "
+                     "uniform shear (physics.md §8)", scene, exact.shear_stress, profiles,
+                     floor=gap / r_i)
+
+
+# planar dense limit ---------------------------------------------------------------------
+def _dl_pressure(nu, e, g0, par):
+    return C_P / (NU_C - nu)
+
+
+def _dl_conductivity(nu, e, g0, par):
+    return C_KAPPA / (NU_C - nu)
+
+
+def _dl_dissipation(nu, e, g0, par):
+    return (1.0 - e * e) * C_GAMMA / (NU_C - nu)
+
+
+def _dl_viscosity(nu, e, g0, par):
+    return C_ETA * (NU_C - nu) ** (-BETA)
+
+
+@cache
+def dense_limit_model(restitution: float = 0.9) -> models.Model:
+    """A ktgf model whose closures are exactly the dense-limit forms of physics.md §6.3."""
+    return models.ktgf(restitution=restitution, nu_max=NU_C, pressure=_dl_pressure,
+                       conductivity=_dl_conductivity, dissipation=_dl_dissipation,
+                       viscosity=_dl_viscosity)
+
+
+@cache
+def dense_limit(*, pressure: float = 1e3, eps_wall: float = 0.05, lengths: float = 4.0,
+                restitution: float = 0.9, r_inner: float = 1e6) -> ExactCase:
+    """The exponential shear band of physics.md §6.3 (d = 1 mm, rho_s = 2500 kg/m^3).
+
+    Args:
+        pressure: confining pressure [Pa] (uniform: no centrifugal term).
+        eps_wall: nu_c - nu at the moving wall.
+        lengths: gap in decay lengths ell.
+        restitution: e.
+        r_inner: inner radius [m] (planar limit).
+    """
+    d, rho, e, beta = 1e-3, 2500.0, restitution, BETA
+    model = dense_limit_model(e)
+    big_k = d * C_KAPPA * pressure / C_P
+    big_g = (1.0 - e**2) * C_GAMMA * pressure / (C_P * d)
+    ell = math.sqrt(2.0 * big_k / big_g)
+    gap = lengths * ell
+    w_max = math.sqrt(eps_wall * pressure / (rho * C_P))
+    big_s = beta * big_g / w_max ** (2 * beta - 2)
+    sigma = math.sqrt(big_s * rho * d * C_ETA * (pressure / (rho * C_P)) ** beta)
+    rate_coeff = sigma * (rho * C_P / pressure) ** beta / (rho * d * C_ETA)
+
+    def w(y):
+        return w_max * np.cosh((beta - 1.0) * np.asarray(y) / ell) ** (-1.0 / (beta - 1.0))
+
+    def rate(y):
+        return rate_coeff * w(y) ** (2 * beta - 1)
+
+    def speed(y):  # u(y) with u(W) = 0
+        return quad(rate, y, gap, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+
+    v_wall = speed(0.0)
+    t_out = float(w(gap)) ** 2
+
+    def scene(cells: int) -> Couette:
+        return Couette(model, r_inner, r_inner + gap, v_wall, d, rho, pressure=pressure,
+                       outer=Wall(temperature="fixed", value=t_out), cells=cells)
+
+    def profiles(r):
+        y = np.asarray(r, dtype=float) - r_inner
+        return {"u_theta": np.array([speed(v) for v in np.atleast_1d(y)]).reshape(y.shape),
+                "temperature": w(y) ** 2}
+
+    return ExactCase("dense_limit", f"dense-limit shear band (physics.md §6.3), beta "
+                     f"{beta}, gap {lengths:g} ell, ell = {ell / d:.3g} d", scene, sigma,
+                     profiles, floor=gap / r_inner)
+
+
+EXACT: dict[str, Callable[[], ExactCase]] = {
+    "newtonian": newtonian,
+    "homogeneous": homogeneous,
+    "dense_limit": dense_limit,
+}
