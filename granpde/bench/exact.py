@@ -1,12 +1,12 @@
 r"""Couette scenes with exact solutions, for errors that need no reference grid.
 
-* :func:`newtonian` (cylindrical, exact at any curvature): user closures with
-  constant viscosity and conductivity coefficients and no dissipation, both
-  walls held at a temperature so high (:data:`NEWTONIAN_T_WALL` = 1e8 V^2) that
-  the shear heating changes T by ~V^2/4, a relative 2.5e-9; then
-  :math:`\mu = \rho_s d\sqrt{T_w}` is uniform and :math:`u = ar + b/r`,
-  :math:`\tau_i = 2\mu|b|/R_i^2`. (A huge conductivity instead would put the
-  residual's round-off floor, ~kappa eps/h^2, above the tolerance.)
+* :func:`newtonian` (cylindrical, exact at any curvature): a user viscosity
+  closure :math:`F_\mu = c\sqrt{F_p}` (Lun's :math:`F_p`) in a
+  pressure-confined cell. Then :math:`\mu = \rho_s d\sqrt T\,c\sqrt{F_p} =
+  c\,d\sqrt{\rho_s p}`, and the radial balance makes p uniform (= the imposed
+  :math:`p_{out}`), so the viscosity is uniform *whatever* T and nu do:
+  :math:`u = ar + b/r`, :math:`\tau_i = 2\mu|b|/R_i^2`. T, nu follow from the
+  ordinary KTGF energy balance (Gidaspow conductivity, Lun dissipation).
 * :func:`homogeneous` (physics.md §8): the planar limit (:math:`R_i = 10^6` m,
   ``W/R_i = 2e-8``) of a KTGF cell with adiabatic no-slip walls is uniform
   shear at :math:`\dot\gamma = V/W`; T, tau and p are those of
@@ -40,8 +40,8 @@ from .. import models
 from ..scenes.couette import Couette, Wall
 from ..scenes.simple_shear import SimpleShear, solve_simple_shear
 
-#: wall temperature of the Newtonian case in units of V^2 (T uniform to ~ V^2/(4 T_w))
-NEWTONIAN_T_WALL = 1e8
+#: viscosity prefactor c and confining pressure [Pa] of the Newtonian case
+NEWTONIAN_C, NEWTONIAN_P = 1.0, 1e3
 #: dense-limit constants (physics.md §6.3)
 C_P, C_KAPPA, C_GAMMA, C_ETA, BETA, NU_C = 1.0, 1.0, 1.0, 1.0, 1.75, 0.63
 
@@ -68,48 +68,37 @@ class ExactCase:
 
 
 # Newtonian -------------------------------------------------------------------------------
-def _unit_viscosity(nu, e, g0, par):
-    return 1.0
-
-
-def _unit_conductivity(nu, e, g0, par):
-    return 1.0
-
-
-def _no_dissipation(nu, e, g0, par):
-    return 0.0
+def _sqrt_pressure_viscosity(nu, e, g0, par):
+    # c sqrt(F_p) with Lun's F_p = nu (1 + 2 (1 + e) nu g0): mu = c d sqrt(rho_s p)
+    return NEWTONIAN_C * math.sqrt(nu * (1.0 + 2.0 * (1.0 + e) * nu * g0))
 
 
 @cache
 def _newtonian_model() -> models.Model:
     # one model object: user closures compile once per model (numba types are per function)
-    return models.ktgf(viscosity=_unit_viscosity, conductivity=_unit_conductivity,
-                       dissipation=_no_dissipation)
+    return models.ktgf(pressure="lun", viscosity=_sqrt_pressure_viscosity)
 
 
 @cache
 def newtonian() -> ExactCase:
-    """Constant-viscosity Couette flow between r = 50 and 70 mm (no slip, V = 1 m/s)."""
+    """Uniform-viscosity Couette flow, r = 50..70 mm, V = 1 m/s, p = 1e3 Pa, no slip."""
     model = _newtonian_model()
     r_i, r_o, v, d, rho = 0.05, 0.07, 1.0, 2e-3, 2500.0
-    t_wall = NEWTONIAN_T_WALL * v**2
-    wall = Wall(temperature="fixed", value=t_wall)
-    mu = rho * d * math.sqrt(t_wall)
+    mu = NEWTONIAN_C * d * math.sqrt(rho * NEWTONIAN_P)
     om = v / r_i
     a = -om * r_i**2 / (r_o**2 - r_i**2)
     b = om * r_i**2 * r_o**2 / (r_o**2 - r_i**2)
 
     def scene(cells: int) -> Couette:
-        return Couette(model, r_i, r_o, v, d, rho, fill=0.55, inner=wall, outer=wall,
-                       cells=cells)
+        return Couette(model, r_i, r_o, v, d, rho, pressure=NEWTONIAN_P, cells=cells)
 
     def profiles(r):
         r = np.asarray(r, dtype=float)
-        return {"u_theta": a * r + b / r, "temperature": np.full_like(r, t_wall)}
+        return {"u_theta": a * r + b / r, "temperature": np.full_like(r, np.nan)}
 
-    return ExactCase("newtonian", "constant viscosity (user closures), u = a r + b/r",
-                     scene, 2.0 * mu * abs(b) / r_i**2, profiles,
-                     floor=0.25 * v**2 / t_wall)
+    return ExactCase("newtonian", "uniform viscosity c d sqrt(rho p) (user closure "
+                     "c sqrt(F_p), pressure-confined): u = a r + b/r", scene,
+                     2.0 * mu * abs(b) / r_i**2, profiles, floor=0.0)
 
 
 # homogeneous shear ----------------------------------------------------------------------

@@ -369,6 +369,19 @@ def _best(rows: list[dict], prefix: str, *, steady_only: bool = True) -> dict | 
     return min(cand, key=lambda r: r["speedup"]) if cand else None
 
 
+def at_error(points: list[Point], prefix: str, error: float, seconds: float) -> dict | None:
+    """The cheapest successful point of the methods ``prefix`` at least as accurate as
+    ``error`` (1e-3 relative slack for the same discrete solution), with its time over
+    ``seconds``."""
+    cand = [p for p in points if p.method.startswith(prefix) and p.ok
+            and np.isfinite(p.error) and p.error <= error * (1.0 + 1e-3)]
+    if not cand:
+        return None
+    p = min(cand, key=lambda q: q.seconds)
+    return {"method": p.method, "setting": p.setting, "error": p.error, "seconds": p.seconds,
+            "ok": True, "speedup": p.seconds / seconds}
+
+
 def family_report(family: str, cfg: Config, log=print) -> dict:
     """All measurements for one family's base cell."""
     def scene_of(n):
@@ -420,6 +433,10 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
         "best_bvp_vs_richardson": _best(rows_r, "solve_bvp"),
         "best_implicit": _best(rows, "granpde-implicit"),
     }
+    if p256 is not None and np.isfinite(p256.error):
+        for key, prefix in (("pypde", "py-pde"), ("bvp", "solve_bvp"),
+                            ("implicit", "granpde-implicit")):
+            summary[f"{key}_at_256"] = at_error(points, prefix, p256.error, p256.seconds)
     cold_256 = [p for p in cold if p.extra.get("cells") == 256 and "empty" not in p.method]
     if cold_256:
         summary["cold_256_seconds"] = cold_256[0].seconds
@@ -453,10 +470,11 @@ def exact_report(name: str, cfg: Config, log=print) -> dict:
             continue
         pr = ex.profiles(sol.r)
         v = ex.scene(8).speed_scale
+        t_err = np.abs(np.sqrt(sol.temperature / pr["temperature"]) - 1.0)
         profile.append({"cells": n,
                         "u_error": float(np.max(np.abs(sol.u_theta - pr["u_theta"])) / v),
-                        "sqrtT_error": float(np.max(np.abs(np.sqrt(sol.temperature
-                                                                   / pr["temperature"]) - 1)))})
+                        "sqrtT_error": float(np.max(t_err)) if np.all(np.isfinite(t_err))
+                        else None})
     return {"name": name, "description": ex.description, "tau_exact": ex.tau_inner,
             "floor": ex.floor, "points": [asdict(p) for p in points],
             "profile_errors": profile, "speedups": speedups(points),
@@ -565,38 +583,47 @@ def markdown(report: dict) -> str:
     ]
     lines += ["## Summary", "",
               "| family | steady N=256 warm [s] | error N=256 | cold process N=256 [s] | "
-              "first-call compile [s] | warm sweep step [s] | cost exponent k (t ~ N^k) | "
-              "speedup vs best py-pde | speedup vs best solve_bvp | same, granpde with "
-              "Richardson |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "first-call compile [s] | warm sweep step N=256 [s] | cost exponent k "
+              "(t ~ N^k, 64..max) |",
+              "|---|---|---|---|---|---|---|"]
     for fam, data in report["families"].items():
         s = data["summary"]
         g = data["growth"]
         sw = data["sweep_step"]
-
-        def sp(row):
-            if not row:
-                return "-"
-            return (f"{row['speedup']:.3g}x ({row['method']} {row['setting']}, err "
-                    f"{row['error']:.1e}{'' if row['ok'] else ', at cap'})")
-
         k = _fmt(g.get("exponent"), ".2f")
         if "exponent_to_2048" in g:
-            k += f" (to 2048: {g['exponent_to_2048']:.2f})"
+            k += f" (64..2048: {g['exponent_to_2048']:.2f})"
         lines.append(
             f"| {fam} | {_fmt(s.get('steady_256_seconds'), '.4f')} | "
             f"{_fmt(s.get('steady_256_error'), '.1e')} | {_fmt(s.get('cold_256_seconds'))} | "
             f"{_fmt(s.get('compile_seconds'))} | "
-            f"{_fmt(sw.get('seconds'), '.4f') if sw.get('ok') else 'failed'} | {k} | "
-            f"{sp(s.get('best_pypde'))} | {sp(s.get('best_bvp'))} | "
-            f"{sp(s.get('best_bvp_vs_richardson'))} |")
-    lines += ["", "Speedup: the competitor's time over the time of the cheapest warm granpde "
-              "grid that is at least as accurate (same error or better; last column: a "
-              "Richardson pair counts too); < 1 means the competitor is faster at that "
-              "error. Shown is the competitor point nearest to granpde (smallest speedup); "
-              "py-pde points count only if they reached the steady state, else the best "
-              "point at the cap is shown ('at cap'). '-': no granpde grid is as accurate as "
-              "any successful point of that competitor.", ""]
+            f"{_fmt(sw.get('seconds'), '.4f') if sw.get('ok') else 'failed'} | {k} |")
+
+    def sp(row):
+        if not row:
+            return "not reached"
+        return (f"**{row['speedup']:.3g}** ({row['method']} {row['setting']}: "
+                f"{row['seconds']:.3g} s, err {row['error']:.1e}"
+                f"{'' if row['ok'] else ', at cap'})")
+
+    lines += ["", "Speed at equal error, as competitor time / granpde time (> 1: granpde "
+              "faster). *At N=256*: the cheapest competitor point at least as accurate as "
+              "granpde's 256-cell solve, over that solve's time. *Nearest*: over all "
+              "competitor points, the smallest ratio to the cheapest granpde grid at least "
+              "as accurate (py-pde: steady runs, else the best capped run); *with "
+              "Richardson*: a granpde pair N+2N counts as a granpde point.", "",
+              "| family | competitor | at N=256 | nearest | nearest, with Richardson |",
+              "|---|---|---|---|---|"]
+    for fam, data in report["families"].items():
+        s = data["summary"]
+        for key, label, best, best_r in (
+                ("pypde", "best py-pde stock solver", "best_pypde", None),
+                ("bvp", "solve_bvp", "best_bvp", "best_bvp_vs_richardson"),
+                ("implicit", "granpde-implicit (time stepper)", "best_implicit", None)):
+            lines.append(f"| {fam} | {label} | {sp(s.get(f'{key}_at_256'))} | "
+                         f"{sp(s.get(best))} | "
+                         f"{sp(s.get(best_r)) if best_r else '-'} |")
+    lines.append("")
     for fam, data in report["families"].items():
         ref = data["reference"]
         lines += [f"## {fam}", "",
@@ -623,8 +650,10 @@ def markdown(report: dict) -> str:
                   f"~{data['floor']:.1e}.", "", *_points_table(data["points"]), ""]
         if data["profile_errors"]:
             lines.append("Profile errors (granpde steady): " + "; ".join(
-                f"N={p['cells']}: max|u-u_ex|/V {p['u_error']:.1e}, max|sqrt(T/T_ex)-1| "
-                f"{p['sqrtT_error']:.1e}" for p in data["profile_errors"]))
+                f"N={p['cells']}: max|u-u_ex|/V {p['u_error']:.1e}" + (
+                    f", max|sqrt(T/T_ex)-1| {p['sqrtT_error']:.1e}"
+                    if p["sqrtT_error"] is not None else "")
+                for p in data["profile_errors"]))
             lines.append("")
     return "\n".join(lines) + "\n"
 

@@ -24,14 +24,12 @@ RTOL = {"torque": 1e-7, "inventory": 1e-12, "mechanical_work": 1e-8, "thermal": 
         "energy": 1e-8}
 ROUNDOFF = 1e-11
 
-#: (case, check) -> reason, for failures caused outside granpde.bench (strict xfail)
-KNOWN = {
-    ("dense_limit_wide", "exact"): (
-        "granpde/solvers/steady.py accepts a stalled state (floor_tol = 1e-3 default, "
-        "residual 1.7e-5 at 64 cells, 8.6e-5 at 128) whose inner-wall stress is 55 % / 45 % "
-        "off the exact dense-limit solution; with floor_tol <= 1e-6 it stops with a "
-        "SteadyStateError instead"),
-}
+#: (case, check) -> reason, for failures caused outside granpde.bench (strict xfail).
+#: Empty now: dense_limit_wide was one, ("dense_limit_wide", "exact"), while the steady
+#: solver's default floor_tol was 1e-3 -- it accepted stalled states 55 % (64 cells) and
+#: 45 % (128 cells) off the exact tau_i; since floor_tol = 1e-6 it stops instead, and
+#: test_against_exact_solution guards against the regression.
+KNOWN: dict[tuple[str, str], str] = {}
 
 
 @functools.cache
