@@ -30,8 +30,8 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
     """Write the work-precision, regularisation and hard-case reports into ``out_dir``.
 
     Args:
-        quick: the quick configuration (about a minute and a half on 2 cores) instead of
-            the full one (see benchmarks/README.md for its time).
+        quick: the quick configuration (about a minute on 2 cores) instead of the full
+            one (12-13 minutes; see benchmarks/README.md).
         out_dir: output folder (created).
         log: progress printer.
         suite: run the hard-case suite too (default: only in the full report).

@@ -510,23 +510,36 @@ _MARKERS = {
 }
 
 
+def _num(x) -> float:
+    return float("nan") if x is None else float(x)
+
+
 def plot(report: dict, path) -> None:
-    """Log-log wall time against error, one panel per family and exact case."""
+    """Log-log wall time against error, one panel per family and exact case (``report``
+    as returned by :func:`run_report` or loaded from workprecision.json).
+
+    Filled markers: converged; hollow: stopped by the time cap (error at the cap);
+    failed runs (no error) are counted in each panel's corner. One legend for all.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     panels = [(f"{k} (vs Richardson reference)", v) for k, v in report["families"].items()]
     panels += [(f"exact: {k}", v) for k, v in report["exact"].items()]
     ncol = 3
     nrow = max(1, math.ceil(len(panels) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 4.2 * nrow), squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 4.0 * nrow + 1.3),
+                             squeeze=False, layout="constrained")
+    used: dict[str, None] = {}
     for ax, (title, data) in zip(axes.flat, panels, strict=False):
         by_method: dict[str, list] = {}
         failed: dict[str, int] = {}
         for p in data["points"]:
+            used[p["method"]] = None
+            p = {**p, "error": _num(p["error"]), "seconds": _num(p["seconds"])}
             if np.isfinite(p["error"]) and p["error"] > 0 and np.isfinite(p["seconds"]):
                 by_method.setdefault(p["method"], []).append(p)
             else:
@@ -536,28 +549,30 @@ def plot(report: dict, path) -> None:
             pts = sorted(pts, key=lambda q: q["error"])
             ok = [q for q in pts if q["ok"]]
             bad = [q for q in pts if not q["ok"]]
-            label = method + (f" ({failed[method]} failed)" if method in failed else "")
             if ok:
                 ax.loglog([q["error"] for q in ok], [q["seconds"] for q in ok], marker=marker,
-                          color=color, ls="-" if "warm" in method else "none", label=label)
-                label = None
+                          color=color, ls="-" if "warm" in method else "none")
             if bad:
                 ax.loglog([q["error"] for q in bad], [q["seconds"] for q in bad],
-                          marker=marker, color=color, ls="none", mfc="none",
-                          label=(label or method) + " (not converged at cap)")
-        for method, count in failed.items():
-            if method not in by_method:
-                marker, color = _MARKERS.get(method, ("o", "k"))
-                ax.plot([], [], marker=marker, color=color, ls="none", mfc="none",
-                        label=f"{method}: {count} failed")
-        ax.set_xlabel(r"relative error of inner-wall stress $|\tau_i-\tau_{ref}|/\tau_{ref}$ [-]")
+                          marker=marker, color=color, ls="none", mfc="none")
+        if failed:
+            ax.text(0.02, 0.02, "failed (no result): " + "; ".join(
+                f"{m} x{c}" for m, c in failed.items()), transform=ax.transAxes, fontsize=6,
+                va="bottom", wrap=True)
+        ax.set_xlabel(r"relative error of inner-wall stress $|\tau_i-\tau_{ref}|/\tau_{ref}$"
+                      " [-]")
         ax.set_ylabel("wall time [s]")
         ax.set_title(title)
         ax.grid(True, which="major", alpha=0.3)
-        ax.legend(fontsize=6.5, loc="best")
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
-    fig.suptitle("granpde work-precision (median wall time; hollow: stopped by the time cap)")
+    handles = [Line2D([], [], marker=_MARKERS.get(m, ("o", "k"))[0],
+                      color=_MARKERS.get(m, ("o", "k"))[1], ls="none", label=m)
+               for m in _MARKERS if m in used]
+    handles.append(Line2D([], [], marker="o", color="k", mfc="none", ls="none",
+                          label="hollow: not steady at the time cap"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8)
+    fig.suptitle("granpde work-precision: median wall time against error")
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
