@@ -20,8 +20,6 @@ from . import models
 from .scenes.couette import Couette, Wall
 from .scenes.simple_shear import SimpleShear
 
-MODEL_KEYS_COMMON = {"family"}
-
 
 class SceneError(ValueError):
     """A scene file that cannot be turned into a scene."""
