@@ -11,9 +11,15 @@ import numpy as np
 from ..pdes.couette import CouettePDE
 from ..pdes.couette_kernel import FACE_ROWS
 from ..scenes.couette import Couette
-from ..solvers.continuation import WARM_DTAU, homotopy
+from ..solvers.continuation import WARM_DTAU, homotopy, refine
 from ..solvers.mu_i_couette import MuIProfile, solve_mu_i_couette
 from ..solvers.steady import SteadyResult, solve_steady
+from .richardson import richardson
+
+#: coarsest grid of the grid sequencing of cold solves
+COARSEST = 32
+#: scalar results that :meth:`CouetteSolution.extrapolated` extrapolates
+EXTRAPOLATED = ("shear_stress_inner", "torque_per_height")
 
 
 @dataclass(frozen=True)
@@ -75,6 +81,31 @@ class CouetteSolution:
     def torque_per_height(self) -> float:
         """Torque on the inner cylinder per unit height, 2 pi R_i^2 |tau_i| [N]."""
         return 2.0 * math.pi * abs(float(self.faces["torque"][0]))
+
+    def coarser(self) -> list[CouetteSolution]:
+        """The solutions on the coarser grids of the grid sequence, coarsest first
+        (empty for a warm start or without sequencing)."""
+        out = []
+        for level in self.result.levels:
+            scene = self.scene.with_(cells=level.unknowns.shape[1])
+            out.append(CouetteSolution(scene, level.problem.pde, level))
+        return out
+
+    def extrapolated(self, quantity: str = "shear_stress_inner") -> dict:
+        """Richardson extrapolation of a scalar property (default the inner-wall shear
+        stress) from this grid and up to two coarser grids of the grid sequence
+        (:func:`~granpde.analysis.richardson.richardson`: value, observed order,
+        uncertainty)."""
+        if quantity not in EXTRAPOLATED:
+            msg = f"quantity must be one of {', '.join(EXTRAPOLATED)}, got {quantity!r}"
+            raise ValueError(msg)
+        grids = [*self.coarser()[-2:], self]
+        if len(grids) < 2:
+            msg = ("extrapolation needs the coarser grids of a grid sequence: solve cold "
+                   "with cells = 2**k * coarsest")
+            raise ValueError(msg)
+        values = [getattr(sol, quantity) for sol in grids]
+        return richardson(values, [sol.scene.cells for sol in grids])
 
     @property
     def shear_rate(self) -> np.ndarray:
@@ -188,14 +219,18 @@ def plot_solution(sol, path=None):
     return fig
 
 
-def solve_couette(scene: Couette, initial=None, **solver_options):
+def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSEST,
+                  **solver_options):
     """Steady state of a Couette scene; ``initial`` may be a previous solution (warm start).
 
-    From a cold start, a model with regularised friction is reached by
-    continuation in its regularisation ``shear_rate_reg``, from the mean
-    shear rate of the cell down to the model's value (the sharp Coulomb
-    transition is too steep for Newton from a poor guess). The mu(I) cell has
-    an exact solution (:mod:`granpde.solvers.mu_i_couette`).
+    A cold start on a fine grid goes through coarser grids first (grid
+    sequencing, :func:`~granpde.solvers.continuation.refine`, down to
+    ``coarsest`` cells; ``None``: solve on the scene's grid only). A model with
+    regularised friction is reached by continuation in its regularisation
+    ``shear_rate_reg``, from the mean shear rate of the cell down to the
+    model's value (the sharp Coulomb transition is too steep for Newton from
+    a poor guess), on the coarsest grid. The mu(I) cell has an exact solution
+    (:mod:`granpde.solvers.mu_i_couette`).
     """
     if scene.model.family == "mu_i":
         return MuICouetteSolution(scene, solve_mu_i_couette(scene))
@@ -204,11 +239,20 @@ def solve_couette(scene: Couette, initial=None, **solver_options):
         initial = initial.state
     if initial is not None:
         start = pde.state_from_arrays(*np.asarray(initial.data))
-        result = solve_steady(pde, start, **{"dtau": WARM_DTAU, **solver_options})
-    elif scene.model.has_friction:
-        result = _friction_homotopy(scene, **solver_options)
+        return CouetteSolution(scene, pde, solve_steady(
+            pde, start, **{"dtau": WARM_DTAU, **solver_options}))
+
+    def cold(cells):
+        grid = scene.with_(cells=cells)
+        if scene.model.has_friction:
+            return _friction_homotopy(grid, **solver_options)
+        return solve_steady(CouettePDE(grid), **solver_options)
+
+    if coarsest is None:
+        result = cold(scene.cells)
     else:
-        result = solve_steady(pde, **solver_options)
+        result = refine(lambda n: pde if n == scene.cells else CouettePDE(scene.with_(cells=n)),
+                        scene.cells, coarsest=coarsest, first=cold, **solver_options)
     return CouetteSolution(scene, pde, result)
 
 

@@ -56,7 +56,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import models
-from ..analysis.couette import solve_couette
+from ..analysis.couette import COARSEST, solve_couette
+from ..analysis.richardson import richardson
 from ..solvers.steady import SteadyStateError
 from . import cases, exact, machine
 from .bvp import solve_couette_bvp
@@ -141,15 +142,16 @@ def _status(res) -> str:
     return "stalled" if getattr(res, "stalled", False) else "converged"
 
 
-def _steady_point(scene_of, n: int, repeats: int, solve_options=None) -> Point:
+def _steady_point(scene_of, n: int, repeats: int, solve_options=None,
+                  method: str = "granpde steady (warm)") -> Point:
     solve_options = solve_options or {}
     try:
         med, times, sol = machine.timed(lambda: solve_couette(scene_of(n), **solve_options),
                                         repeats)
     except SteadyStateError as err:
-        return Point("granpde steady (warm)", f"N={n}", float("nan"), ok=False,
+        return Point(method, f"N={n}", float("nan"), ok=False,
                      status=f"SteadyStateError: {err}")
-    return Point("granpde steady (warm)", f"N={n}", med, len(times), times,
+    return Point(method, f"N={n}", med, len(times), times,
                  sol.shear_stress_inner, status=_status(sol.result),
                  residual=float(sol.result.residual),
                  extra={"cells": n, "iterations": sol.result.iterations,
@@ -157,17 +159,17 @@ def _steady_point(scene_of, n: int, repeats: int, solve_options=None) -> Point:
                         "solver_seconds": sol.result.seconds})
 
 
-def richardson(values, sizes) -> dict:
-    """Extrapolated value, observed order and an uncertainty from three grids h, h/2, h/4."""
-    a, b, c = (float(v) for v in values)
-    d1, d2 = b - a, c - b
-    order = float(np.log2(abs(d1 / d2))) if d1 and d2 else float("nan")
-    p = order if np.isfinite(order) and 1.0 < order < 3.0 else 2.0
-    value = c + d2 / (2.0**p - 1.0)
-    second = c + d2 / 3.0
-    return {"value": value, "order": order, "sizes": list(sizes), "values": [a, b, c],
-            "uncertainty": abs(value - second) + abs(d2) * 2.0 ** (-p) / 3.0,
-            "order_2_value": second}
+def _richardson_point(scene_of, n: int, repeats: int) -> Point:
+    """One grid-sequenced solve on ``n`` cells, extrapolated from its last grids."""
+    method = "granpde steady + Richardson"
+    try:
+        med, times, ext = machine.timed(lambda: solve_couette(scene_of(n)).extrapolated(),
+                                        repeats)
+    except (SteadyStateError, ValueError) as err:
+        return Point(method, f"N={n}", float("nan"), ok=False, status=f"{err}")
+    grids = "+".join(str(c) for c in ext["cells"])
+    return Point(method, f"N={grids}", med, len(times), times, ext["value"],
+                 extra={"cells": n, "order": ext["order"], "uncertainty": ext["uncertainty"]})
 
 
 def _cold_child(family: str, cells: int, t0: float) -> dict:
@@ -291,20 +293,6 @@ def _bvp_points(scene_of, cfg: Config, *, warm: bool = True) -> list[Point]:
     return points
 
 
-def _richardson_points(warm: list[Point], below: int) -> list[Point]:
-    by_n = {p.extra["cells"]: p for p in warm if p.ok}
-    out = []
-    for n in sorted(by_n):
-        if 2 * n not in by_n or 2 * n > below:
-            continue
-        a, b = by_n[n], by_n[2 * n]
-        out.append(Point("granpde steady + Richardson", f"N={n}+{2 * n}",
-                         a.seconds + b.seconds, min(a.repeats, b.repeats),
-                         tau_inner=(4.0 * b.tau_inner - a.tau_inner) / 3.0,
-                         extra={"cells": 2 * n}))
-    return out
-
-
 def _errors(points: list[Point], ref: float) -> None:
     for p in points:
         if np.isfinite(p.tau_inner):
@@ -340,6 +328,7 @@ def sweep_step(family: str, cells: int, repeats: int) -> dict:
             "iterations": sol.result.iterations, "factor": SWEEP_FACTOR}
 
 
+ONE_GRID = "granpde steady, one grid (no sequencing)"
 GRANPDE = ("granpde steady (warm)",)
 GRANPDE_R = ("granpde steady (warm)", "granpde steady + Richardson")
 
@@ -405,7 +394,11 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
         reference = richardson(ref_vals, cfg.ref_sizes)
     points = [p for p in warm if p.ok and p.extra["cells"] in cfg.sizes] + \
         [p for p in warm if not p.ok]
-    points += _richardson_points(warm, cfg.ref_sizes[0])
+    log(f"[{family}] Richardson from the grid sequence; one grid without sequencing")
+    points += [_richardson_point(scene_of, n, cfg.repeats) for n in cfg.sizes
+               if 2 * COARSEST <= n <= 1024]
+    points += [_steady_point(scene_of, n, cfg.repeats, {"coarsest": None}, ONE_GRID)
+               for n in cfg.sizes if n <= 1024]
     log(f"[{family}] cold process")
     cold, cold_raw = _cold_points(family, cfg)
     points += cold
@@ -459,7 +452,8 @@ def exact_report(name: str, cfg: Config, log=print) -> dict:
     solve_couette(ex.scene(64))  # compile
     warm = [_steady_point(ex.scene, n, cfg.repeats if n <= 1024 else cfg.big_repeats)
             for n in cfg.exact_sizes]
-    points = list(warm) + _richardson_points(warm, max(cfg.exact_sizes))
+    points = list(warm) + [_richardson_point(ex.scene, n, cfg.repeats)
+                           for n in cfg.exact_sizes if 2 * COARSEST <= n <= 1024]
     points += _bvp_points(ex.scene, cfg)
     _errors(points, ex.tau_inner)
     profile = []

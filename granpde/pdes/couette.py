@@ -157,7 +157,7 @@ class CouettePDE(GranularPDEBase):
             time_scale=s.gap / v,
             stencil=1,
             constraint=constraint,
-            exact_block=(0, self.kernel.momentum_jacobian),
+            exact_block=(0, self.kernel.compiled[2]) if s.model.has_friction else None,
             complements=True,
         )
 

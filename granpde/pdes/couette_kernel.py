@@ -120,7 +120,8 @@ class Kernel:
 
     ``fluxes(data, faces, walls)`` fills the rows of :data:`FACE_ROWS` on the
     ``cells + 1`` faces and ``walls`` = (slip speed, wall temperature, wall nu,
-    wall packing gap) of the inner then outer wall, and returns the cell pressure;
+    wall packing gap) of the inner then outer wall, and returns the cell pressure
+    (the compiled function also returns the cells' dissipation coefficient);
     ``rates(data, out)`` is the PDE's right-hand side;
     ``momentum_jacobian(data, lower, diag, upper)`` the exact derivative of
     the rate of ``u`` with respect to ``u``.
@@ -132,7 +133,7 @@ class Kernel:
         self.compiled = _compile(scene)
 
     def fluxes(self, data, faces, walls):
-        return self.compiled[0](data, faces, walls, self.r_c, self.r_f, self.par)
+        return self.compiled[0](data, faces, walls, self.r_c, self.r_f, self.par)[0]
 
     def rates(self, data, out):
         self.compiled[1](data, out, self.r_c, self.r_f, self.par)
@@ -201,9 +202,11 @@ def _build(scene: Couette):
         n = u.size
         G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
         p = np.empty(n)
+        dissipation = np.empty(n)  # F_gamma of the cells
         for i in range(n):
             c = local(nu[i], gap[i])
             p[i] = rho * T[i] * c[1] + c[5]
+            dissipation[i] = c[4]
         for k in range(1, n):
             nf = 0.5 * (nu[k - 1] + nu[k])
             tf = 0.5 * (T[k - 1] + T[k])
@@ -264,7 +267,7 @@ def _build(scene: Couette):
             J[n] = -r_f[n] * nu[i] * mob * (
                 2.0 * (p_out - p[i]) / h - cen * rho * nu[i] * u[i] * u[i] / r_c[i]
             )
-        return p
+        return p, dissipation
 
     @njit
     def stress_slope(mu, p_f, rate, muf_par):
@@ -320,13 +323,11 @@ def _build(scene: Couette):
         n = data.shape[1]
         faces = np.empty((6, n + 1))
         walls = np.empty(8)
-        fluxes(data, faces, walls, r_c, r_f, par)
+        dissipation = fluxes(data, faces, walls, r_c, r_f, par)[1]
         T, nu = data[1], data[2]
-        gap = packing_gaps(data, nu_max)
         for i in range(n):
-            c = local(nu[i], gap[i])
             heat = 0.5 * (faces[1, i] * r_f[i] + faces[1, i + 1] * r_f[i + 1]) / r_c[i]
-            loss = rho * T[i] ** 1.5 * c[4] / d
+            loss = rho * T[i] ** 1.5 * dissipation[i] / d
             out[0, i] = (faces[0, i + 1] - faces[0, i]) / (r_c[i] ** 2 * h * rho * nu[i])
             out[1, i] = ((faces[2, i + 1] - faces[2, i]) / (r_c[i] * h) + heat - loss) / (
                 1.5 * rho * nu[i]

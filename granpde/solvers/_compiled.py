@@ -1,24 +1,89 @@
 """Compiled inner loops of the Newton solvers: residual in transformed unknowns
 and the coloured finite-difference banded Jacobian.
 
-``rates(data, out, *args)`` is the PDE's compiled kernel; transforms are coded
-as 0 (identity, scaled), 1 (log) and 2 (logit with an upper bound).
+A PDE's compiled right-hand side reaches these loops as a first-class
+function of one fixed signature, :data:`RATES` ``rates(data, out, a, b, c)``
+(three 1-D parameter arrays), so the loops are compiled once and cached on
+disk, whatever the PDE. :func:`rates_cfunc` wraps a numba kernel into that
+form. Transforms are coded as 0 (identity, scaled), 1 (log) and 2 (logit with
+an upper bound).
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
-from numba import njit
-from numba.core.errors import NumbaExperimentalFeatureWarning
-
-# kernels are passed to these loops as first-class functions, on purpose
-warnings.filterwarnings("ignore", "First-class function type", NumbaExperimentalFeatureWarning)
+from numba import cfunc, njit, types
 
 IDENTITY, LOG, LOGIT = 0, 1, 2
 _EPS = math.sqrt(np.finfo(np.float64).eps)
+
+_A1, _A2 = types.float64[::1], types.float64[:, ::1]
+#: ``rates(data, out, a, b, c)``: rates of the fields ``data`` (C-contiguous rows) into ``out``
+RATES = types.void(_A2, _A2, _A1, _A1, _A1)
+#: ``block(data, lower, diag, upper, a, b, c)``: an exact tridiagonal derivative (see SteadySpec)
+BLOCK = types.void(_A2, _A1, _A1, _A1, _A1, _A1, _A1)
+
+_CFUNCS: dict[tuple, object] = {}
+
+
+def rates_cfunc(func):
+    """``func(data, out, a, b, c)`` (numba) as a :data:`RATES` function; an exception
+    inside it (a division by zero on a pole) gives NaN rates instead."""
+    key = ("rates", func)
+    if key not in _CFUNCS:
+
+        @cfunc(RATES)
+        def rates(data, out, a, b, c):
+            try:
+                func(data, out, a, b, c)
+            except Exception:  # any failure is reported as NaN
+                out[:] = np.nan
+
+        _CFUNCS[key] = rates
+    return _CFUNCS[key]
+
+
+def block_cfunc(func):
+    """``func(data, lower, diag, upper, a, b, c)`` (numba) as a :data:`BLOCK` function."""
+    key = ("block", func)
+    if key not in _CFUNCS:
+
+        @cfunc(BLOCK)
+        def block(data, lower, diag, upper, a, b, c):
+            try:
+                func(data, lower, diag, upper, a, b, c)
+            except Exception:
+                diag[:] = np.nan
+
+        _CFUNCS[key] = block
+    return _CFUNCS[key]
+
+
+def rhs_cfunc(rhs, scalar: bool):
+    """A py-pde numba right-hand side ``rhs(data, t)`` as a :data:`RATES` function
+    (``scalar``: the state is one ScalarField, data of shape (cells,))."""
+    key = ("rhs", rhs, scalar)
+    if key not in _CFUNCS:
+
+        @cfunc(RATES)
+        def rates(data, out, a, b, c):
+            try:
+                if scalar:
+                    out[0, :] = rhs(data[0], 0.0)
+                else:
+                    out[:] = rhs(data[: out.shape[0]], 0.0)
+            except Exception:
+                out[:] = np.nan
+
+        _CFUNCS[key] = rates
+    return _CFUNCS[key]
+
+
+@cfunc(BLOCK, cache=True)
+def no_block(data, lower, diag, upper, a, b, c):
+    """Placeholder when a PDE has no exact block."""
 
 
 @njit(cache=True)
@@ -46,14 +111,12 @@ def to_x(y, kinds, scale, upper, x, dxdy):
             extra += 1
 
 
-# functions taking a kernel as argument are compiled per kernel type and not cached on
-# disk: the cache index would pickle kernel types that are gone in the next process
-@njit
-def residual(rates, args, y, kinds, scale, upper, tscale, cfield, weights, target,
+@njit(cache=True)
+def residual(rates, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, target,
              res, scaled, x, dxdy, rate):
     """R(y) = rate(x(y)) * tscale / (dx/dy); ``scaled`` is the rate per magnitude of x."""
     to_x(y, kinds, scale, upper, x, dxdy)
-    rates(x, rate, *args)
+    rates(x, rate, a, b, c)
     nf, nc = y.shape
     for f in range(nf):
         for i in range(nc):
@@ -73,12 +136,13 @@ def residual(rates, args, y, kinds, scale, upper, tscale, cfield, weights, targe
         scaled[cfield, nc - 1] = res[cfield, nc - 1]
 
 
-@njit
-def banded_jacobian(rates, args, y, r0, kinds, scale, upper, tscale, cfield, weights, target,
-                    stencil, order, complements, ab):
+@njit(cache=True)
+def banded_jacobian(rates, block, a, b, c, y, r0, kinds, scale, upper, tscale, cfield,
+                    weights, target, stencil, order, complements, exact_field, ab):
     """Band storage ``ab[bw + I - J, J] = dR_I/dy_J`` in cell-interleaved, ``order``-permuted
     unknowns; ``n_fields * (2 stencil + 1)`` residual evaluations; ``complements`` extra
-    rows of x for the kernel (see :func:`to_x`)."""
+    rows of x for the kernel (see :func:`to_x`). The tridiagonal self-derivative of
+    ``exact_field`` (if >= 0) comes from ``block`` instead of finite differences."""
     nf, nc = y.shape
     bw = nf * (stencil + 1) - 1
     period = 2 * stencil + 1
@@ -98,7 +162,7 @@ def banded_jacobian(rates, args, y, r0, kinds, scale, upper, tscale, cfield, wei
             for j in range(colour, nc, period):
                 steps[j] = _EPS * max(abs(y[f, j]), 1.0)
                 yp[f, j] = y[f, j] + steps[j]
-            residual(rates, args, yp, kinds, scale, upper, tscale, cfield, weights, target,
+            residual(rates, a, b, c, yp, kinds, scale, upper, tscale, cfield, weights, target,
                      res, scaled, x, dxdy, rate)
             for j in range(colour, nc, period):
                 yp[f, j] = y[f, j]
@@ -110,15 +174,29 @@ def banded_jacobian(rates, args, y, r0, kinds, scale, upper, tscale, cfield, wei
                 for g in range(nf):
                     row = i * nf + pos[g]
                     ab[bw + row - col, col] = (res[g, i] - r0[g, i]) / steps[j]
+    if exact_field >= 0:
+        to_x(y, kinds, scale, upper, x, dxdy)
+        lower, diag, up = np.zeros(nc), np.zeros(nc), np.zeros(nc)
+        block(x, lower, diag, up, a, b, c)
+        p = pos[exact_field]
+        d = dxdy[exact_field]
+        for i in range(nc):
+            row = i * nf + p
+            rescale = tscale / d[i]
+            ab[bw, row] = diag[i] * rescale * d[i]
+            if i > 0:
+                ab[bw - nf, row] = up[i - 1] * tscale / d[i - 1] * d[i]
+            if i < nc - 1:
+                ab[bw + nf, row] = lower[i + 1] * tscale / d[i + 1] * d[i]
 
 
-@njit
-def rhs_adaptor(data, out, rhs):
-    """Wrap a py-pde numba right-hand side ``rhs(data, t)`` as ``rates(data, out, rhs)``."""
-    out[:] = rhs(data, 0.0)
-
-
-@njit
-def scalar_rhs_adaptor(data, out, rhs):
-    """The same for a PDE whose state is one ScalarField (data of shape (cells,))."""
-    out[0, :] = rhs(data[0], 0.0)
+@njit(cache=True)
+def constraint_row(y, kinds, scale, upper, cfield, weights, target, n_order, row):
+    """Dense last Jacobian row (interleaved order) of the constraint on ``cfield``."""
+    nf, nc = y.shape
+    x = np.empty((nf, nc))
+    dxdy = np.empty((nf, nc))
+    to_x(y, kinds, scale, upper, x, dxdy)
+    row[:] = 0.0
+    for i in range(nc):
+        row[i * n_order + n_order - 1] = weights[i] * dxdy[cfield, i] / target

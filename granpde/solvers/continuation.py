@@ -1,7 +1,8 @@
-"""Parameter continuation: sweeps with warm starts, and homotopies that reach hard problems.
+"""Continuation: sweeps with warm starts, homotopies that reach hard problems, and grid
+sequencing (coarse-to-fine solves) that makes fine grids cheap.
 
-A failed step is retried with the parameter step halved, so a sweep follows
-its solution branch as far as it exists.
+A failed sweep step is retried with the parameter step halved, so a sweep
+follows its solution branch as far as it exists.
 """
 
 from __future__ import annotations
@@ -69,15 +70,77 @@ def homotopy(make_pde: Callable[[float], object], start: float, target: float, *
     else:
         n = int(np.ceil(np.log(start / target) / np.log(factor)))
         path = list(np.geomspace(start, target, n + 1))
-    stages = [res for _, res in sweep(make_pde, path, initial=initial, **options)]
+    return _combined([res for _, res in sweep(make_pde, path, initial=initial, **options)])
+
+
+def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
+           first: Callable[[int], SteadyResult] | None = None, **options) -> SteadyResult:
+    """Steady state on ``cells`` cells by grid sequencing.
+
+    Solves on the coarsest grid of ``cells, cells/2, ...`` with at least
+    ``coarsest`` cells (by ``first(n)``, default a cold :func:`solve_steady`
+    of ``make_pde(n)``), then on each finer grid from the coarser solution,
+    interpolated linearly in the solver's unknowns (log T, logit nu, so the
+    guess stays admissible). Pseudo-time steps on coarse grids are cheap, and
+    on each finer grid only a few Newton steps remain. A finer grid whose
+    warm start fails is solved by ``first`` instead, and so is the next grid
+    when the coarsest fails. The result's iterations,
+    seconds and Jacobian count add up all grids; its ``levels`` are the
+    coarser solutions (for Richardson extrapolation).
+    """
+    def cold(n):
+        return first(n) if first is not None else solve_steady(make_pde(n), **options)
+
+    levels = [cells]
+    while levels[-1] % 2 == 0 and levels[-1] // 2 >= coarsest:
+        levels.append(levels[-1] // 2)
+    levels.reverse()
+    while True:  # a coarse grid that cannot resolve the problem: start finer
+        try:
+            stages = [cold(levels[0])]
+            break
+        except SteadyStateError:
+            if len(levels) == 1:
+                raise
+            levels = levels[1:]
+    coarse = make_pde(levels[0]).grid.axes_coords[0] if len(levels) > 1 else None
+    for n in levels[1:]:
+        pde = make_pde(n)
+        fine = pde.grid.axes_coords[0]
+        guess = _interpolate(stages[-1].unknowns, coarse, fine)
+        try:
+            stages.append(solve_steady(pde, unknowns=guess, **{"dtau": WARM_DTAU, **options}))
+        except SteadyStateError:
+            stages.append(cold(n))
+        coarse = fine
+    result = _combined(stages)
+    result.levels = stages[:-1]
+    return result
+
+
+def _interpolate(y: np.ndarray, coarse: np.ndarray, fine: np.ndarray) -> np.ndarray:
+    """Rows of ``y`` on the points ``coarse``, linear on ``fine`` (extrapolated at the ends)."""
+    out = np.empty((y.shape[0], fine.size))
+    for k, row in enumerate(y):
+        out[k] = np.interp(fine, coarse, row)
+        for side, (a, b) in ((fine < coarse[0], (0, 1)), (fine > coarse[-1], (-2, -1))):
+            slope = (row[b] - row[a]) / (coarse[b] - coarse[a])
+            out[k, side] = row[a] + slope * (fine[side] - coarse[a])
+    return out
+
+
+def _combined(stages: list[SteadyResult]) -> SteadyResult:
+    """The last stage's solution with the work of all stages."""
     final = stages[-1]
     return SteadyResult(
-        final.state, final.residual,
+        final._state, final.residual,
         iterations=sum(r.iterations for r in stages),
         seconds=sum(r.seconds for r in stages),
         history=[v for r in stages for v in r.history],
         jacobians=sum(r.jacobians for r in stages),
         stalled=final.stalled,
+        unknowns=final.unknowns,
+        problem=final.problem,
     )
 
 

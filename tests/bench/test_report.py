@@ -17,7 +17,7 @@ from granpde.scenes.couette import Wall
 
 def tiny_config() -> wp.Config:
     return replace(
-        wp.config(quick=True), families=("ktgf",), sizes=(16, 32), ref_sizes=(32, 64, 128),
+        wp.config(quick=True), families=("ktgf",), sizes=(32, 64), ref_sizes=(32, 64, 128),
         repeats=1, big_repeats=1, cold={}, steppers={"granpde-implicit": (16,)},
         stepper_families=("ktgf",), pypde_families=(), cap=5.0, bvp_tols=(1e-3,),
         bvp_max_nodes=2000, bvp_families=("ktgf",), exact=("dense_limit",),
@@ -61,13 +61,6 @@ def test_write_outputs(report, tmp_path):
     assert "| family | steady N=256 warm [s]" in md
     assert "granpde steady (warm)" in md
     assert "solve_bvp" in md
-
-
-def test_richardson():
-    h = np.array([1.0, 0.5, 0.25])
-    ref = wp.richardson(3.0 + 0.7 * h**2, [16, 32, 64])
-    assert ref["order"] == pytest.approx(2.0)
-    assert ref["value"] == pytest.approx(3.0)
 
 
 def test_speedups_pick_the_cheapest_granpde_grid_as_accurate():

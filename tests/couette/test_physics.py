@@ -208,14 +208,19 @@ def test_divergence_thin_gap_matches_planar_dense_limit(beta):
     check_planar_tail(sol, beta)
 
 
-@pytest.mark.xfail(strict=True, raises=SteadyStateError, reason=(
-    "solve_steady does not converge on these jammed tails (r_inner = 1 m, fill 0.55, "
-    "128 cells): beta 1.75 with a 40 d gap (residual ~1 in temperature near cell 100 "
-    "after 300 iterations); beta 2 with a 30 d gap (stalls at 1.1-1.3e-8 in temperature, "
-    "cell 126, just above tol 1e-8, not accepted as a floor)"))
-@pytest.mark.parametrize(("beta", "gap_d"), [(1.75, 40), (2.0, 30)])
+@pytest.mark.parametrize(("beta", "gap_d"), [(1.75, 30), (2.0, 30)])
 def test_divergence_long_jammed_tail(beta, gap_d):
+    """30-grain gaps, jammed to within ~1e-9 of nu_max far from the wall: reached by grid
+    sequencing, accepted at the round-off floor."""
     check_planar_tail(solve_couette(thin_gap(beta, gap_d=gap_d)), beta)
+
+
+@pytest.mark.xfail(strict=True, raises=SteadyStateError, reason=(
+    "solve_steady does not converge on this jammed tail (r_inner = 1 m, fill 0.55, "
+    "beta 1.75, 40 d gap, 128 cells): no cold solve succeeds on 32, 64 or 128 cells "
+    "(on 128: residual ~0.95 in temperature at cell 100 after 300 iterations)"))
+def test_divergence_longer_jammed_tail():
+    check_planar_tail(solve_couette(thin_gap(1.75, gap_d=40)), 1.75)
 
 
 def test_walls_slip_only_where_partial_slip_is_set(torque_solutions):

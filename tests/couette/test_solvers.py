@@ -17,7 +17,8 @@ from granpde import io
 from granpde.analysis.couette import solve_couette
 from granpde.pdes.couette import FIELDS, CouettePDE
 from granpde.solvers import SteadyStateError, solve_steady
-from granpde.solvers.continuation import sweep
+from granpde.solvers.banded import BandedLU
+from granpde.solvers.continuation import refine, sweep
 from granpde.solvers.steady import SteadyProblem
 from granpde.testing import strategies as gst
 
@@ -314,3 +315,72 @@ def test_friction_jj_pressure_cold_solve_at_higher_speed():
     warm = solve_couette(target, initial=solve_couette(target.with_(wall_speed=1.0)),
                          tol=1e-10)
     _close(warm.state, cold.state, rtol=1e-8)
+
+
+# --- the compiled linear algebra and grid sequencing -------------------------------------
+
+
+@settings(max_examples=30)
+@given(st.integers(1, 40), st.integers(0, 6), st.booleans(), st.integers(0, 2**32 - 1))
+def test_banded_lu_matches_a_dense_solve(n, bw, bordered, seed):
+    """Partial pivoting on random band matrices (no diagonal dominance), with and without
+    a dense last row."""
+    rng = np.random.default_rng(seed)
+    dense = np.zeros((n, n))
+    ab = np.zeros((2 * bw + 1, n))
+    for i in range(n):
+        for j in range(max(0, i - bw), min(n, i + bw + 1)):
+            dense[i, j] = ab[bw + i - j, j] = rng.normal()
+    row = rng.normal(size=n) if bordered and n > 1 else None
+    if row is not None:
+        dense[-1] = row
+    b = rng.normal(size=n)
+    if abs(np.linalg.det(dense)) < 1e-8:
+        return
+    x = BandedLU(ab, row).solve(b)
+    np.testing.assert_allclose(dense @ x, b, atol=1e-8 * np.linalg.cond(dense))
+
+
+def test_banded_lu_refuses_a_singular_matrix():
+    with pytest.raises(np.linalg.LinAlgError, match="singular"):
+        BandedLU(np.zeros((3, 5)))
+
+
+@pytest.mark.parametrize("name", ["ktgf/no-slip/adiabatic/fill",
+                                  "divergence/no-slip/adiabatic/fill",
+                                  "friction/no-slip/adiabatic/fill"])
+def test_grid_sequence_equals_the_one_grid_solve(name):
+    scene = SCENES[name].with_(cells=96)
+    seq = solve_couette(scene, tol=1e-10)
+    one = solve_couette(scene, tol=1e-10, coarsest=None)
+    assert [c.scene.cells for c in seq.coarser()] == [48]
+    _close(seq.state, one.state, rtol=1e-8)
+
+
+def test_restart_from_unknowns_is_converged_at_once():
+    pde = CouettePDE(SCENES["divergence/no-slip/adiabatic/fill"])
+    first = solve_steady(pde, tol=1e-10)
+    again = solve_steady(pde, unknowns=first.unknowns, tol=1e-10)
+    assert again.iterations == 0
+    np.testing.assert_array_equal(again.unknowns, first.unknowns)
+    with pytest.raises(ValueError, match="unknowns must be finite"):
+        solve_steady(pde, unknowns=np.full_like(first.unknowns, np.nan))
+
+
+def test_a_failing_coarse_grid_falls_back_to_finer_ones():
+    """The coarsest grid's cold solve fails (max_iter too small for it alone): refine
+    starts on the next grid, and the answer is the one-grid answer."""
+    scene = SCENES["ktgf/no-slip/adiabatic/fill"].with_(cells=64)
+    calls = []
+
+    def first(cells):
+        calls.append(cells)
+        if cells < 64:
+            raise SteadyStateError("too coarse", [1.0], None)
+        return solve_steady(CouettePDE(scene.with_(cells=cells)), tol=1e-10)
+
+    res = refine(lambda n: CouettePDE(scene.with_(cells=n)), 64, coarsest=16, first=first,
+                 tol=1e-10)
+    assert calls == [16, 32, 64]
+    assert res.levels == []
+    _close(res.state, solve_couette(scene, tol=1e-10, coarsest=None).state, rtol=1e-8)

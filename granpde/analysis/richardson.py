@@ -1,0 +1,44 @@
+"""Richardson extrapolation of a quantity computed on successively halved grids."""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+import numpy as np
+
+#: formal order of granpde's finite-volume discretisation
+ORDER = 2.0
+
+
+def richardson(values, cells) -> dict:
+    """Extrapolate ``values`` computed on ``cells`` cells (each grid twice the previous).
+
+    With three grids the observed order ``p = log2(d1 / d2)`` of the two
+    differences is reported and used when it lies in (1, 3) (else the formal
+    order 2); with two grids the formal order is assumed.
+
+    Returns:
+        ``value`` (extrapolated), ``order`` (observed, NaN with two grids),
+        ``uncertainty`` (difference to the formal-order extrapolation plus the
+        remaining correction, a conservative error estimate), ``order_2_value``,
+        ``values`` and ``cells``.
+    """
+    vals = [float(v) for v in values]
+    cells = [int(n) for n in cells]
+    if len(vals) != len(cells) or len(vals) not in (2, 3):
+        msg = "richardson needs values on two or three grids"
+        raise ValueError(msg)
+    if any(b != 2 * a for a, b in pairwise(cells)):
+        msg = f"cells must double from grid to grid, got {cells}"
+        raise ValueError(msg)
+    d2 = vals[-1] - vals[-2]
+    order = float("nan")
+    if len(vals) == 3:
+        d1 = vals[1] - vals[0]
+        order = float(np.log2(abs(d1 / d2))) if d1 and d2 else float("nan")
+    p = order if np.isfinite(order) and 1.0 < order < 3.0 else ORDER
+    value = vals[-1] + d2 / (2.0**p - 1.0)
+    second = vals[-1] + d2 / (2.0**ORDER - 1.0)
+    return {"value": value, "order": order, "cells": cells, "values": vals,
+            "uncertainty": abs(value - second) + abs(d2) * 2.0 ** (-p) / (2.0**p - 1.0),
+            "order_2_value": second}

@@ -1,0 +1,190 @@
+"""The compiled pseudo-transient continuation loop of :func:`~.steady.solve_steady`.
+
+Everything between the first guess and the verdict runs here, in machine
+code: implicit-Euler pseudo-time steps solved by Newton (chord steps while
+the iteration contracts fast), banded LU with a bordered constraint row, the
+pseudo-time-step control and the stall test. The Python side only prepares
+the problem and turns the status into a result or an error.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import banded
+from ._compiled import banded_jacobian, constraint_row, residual
+
+CONVERGED, STALLED, MAX_ITER, COLLAPSED = 0, 1, 2, 3
+STALL = 8  # steps without halving the best residual that count as a stall
+STEP_TOL = 1e-9  # a plain Newton step below this (in the transformed unknowns) is converged
+MAX_INNER = 10  # Newton iterations per pseudo-time step
+CHORD_INNER = 3  # a step that took at most this many passes its Jacobian to the next
+
+
+@njit(cache=True)
+def _interleave(v, order, out):
+    nf, nc = v.shape
+    for i in range(nc):
+        for p in range(nf):
+            out[i * nf + p] = v[order[p], i]
+
+
+@njit(cache=True)
+def _deinterleave(v, order, out):
+    nf, nc = out.shape
+    for i in range(nc):
+        for p in range(nf):
+            out[order[p], i] = v[i * nf + p]
+
+
+@njit(cache=True)
+def ptc(rates, block, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, target,
+        stencil, order, complements, exact_field, tol, floor_tol, max_iter, dtau, max_step,
+        history):
+    """Steady state of R(y) = 0 from ``y`` (updated in place).
+
+    Returns ``(status, iterations, jacobians, residual norm)``; ``history``
+    receives the norm at the start and after each step.
+    """
+    nf, nc = y.shape
+    n = nf * nc
+    bw = nf * (stencil + 1) - 1
+    bordered = cfield >= 0
+    jac = np.empty((2 * bw + 1, n))
+    mat = np.empty((2 * bw + 1, n))
+    lu = np.empty((3 * bw + 1, n))
+    piv = np.empty(n, dtype=np.int64)
+    z = np.empty(n)
+    row = np.zeros(n)
+    rhs = np.empty(n)
+    step = np.empty((nf, nc))
+    res = np.empty((nf, nc))
+    scaled = np.empty((nf, nc))
+    x = np.empty((nf + complements, nc))
+    dxdy = np.empty((nf, nc))
+    rate = np.empty((nf, nc))
+    y0 = y.copy()
+    r0 = np.empty((nf, nc))
+
+    def evaluate(v):
+        residual(rates, a, b, c, v, kinds, scale, upper, tscale, cfield, weights, target,
+                 res, scaled, x, dxdy, rate)
+        return np.max(np.abs(scaled))
+
+    def jacobian(v):
+        banded_jacobian(rates, block, a, b, c, v, res, kinds, scale, upper, tscale, cfield,
+                        weights, target, stencil, order, complements, exact_field, jac)
+        if bordered:
+            constraint_row(v, kinds, scale, upper, cfield, weights, target, nf, row)
+
+    def newton_size():
+        """Largest entry of the plain Newton correction at y (inf if singular)."""
+        jacobian(y)
+        for i in range(2 * bw + 1):
+            for j in range(n):
+                mat[i, j] = -jac[i, j]
+        denom = banded.factor(mat, bw, row, bordered, lu, piv, z)
+        if denom == 0.0:
+            return np.inf
+        _interleave(res, order, rhs)
+        if bordered:
+            rhs[n - 1] = -res[cfield, nc - 1]
+        banded.solve(lu, bw, piv, row, bordered, z, denom, rhs)
+        return np.max(np.abs(rhs))
+
+    norm = evaluate(y)
+    history[0] = norm
+    jacobians = 1
+    jacobian(y)  # at y: valid for the first step and its retries
+    jac_at_start = True  # the Jacobian was taken at the start of this step
+    chord = False  # the last step went fast: start the next with its Jacobian
+    best, stall = norm, 0
+    for iteration in range(1, max_iter + 1):
+        stalled = False
+        if stall >= STALL and norm < floor_tol:
+            jacobians += 1
+            jac_at_start = True
+            stalled = newton_size() < STEP_TOL
+        if not stalled and stall >= STALL:
+            stall = 0
+        if norm < tol or stalled:
+            return (STALLED if stalled and norm >= tol else CONVERGED), iteration - 1, \
+                jacobians, norm
+        y0[:] = y
+        r0[:] = res
+        while True:
+            # one implicit-Euler step (y - y0)/dtau = R(y), by Newton from y0
+            ok, inner, have_lu, last = False, 0, False, np.inf
+            denom, exact, factored = 1.0, False, False
+            y[:] = y0
+            res[:] = r0
+            for inner in range(1, MAX_INNER + 1):
+                factored = not have_lu
+                if factored:
+                    if inner == 1 and (jac_at_start or chord):
+                        exact = jac_at_start
+                    else:
+                        jacobian(y)
+                        jacobians += 1
+                        exact, jac_at_start = True, inner == 1
+                    for i in range(2 * bw + 1):
+                        for j in range(n):
+                            mat[i, j] = -jac[i, j]
+                    for j in range(n):
+                        mat[bw, j] += 1.0 / dtau
+                    denom = banded.factor(mat, bw, row, bordered, lu, piv, z)
+                    if denom == 0.0 and exact:
+                        break
+                    have_lu = denom != 0.0
+                    if not have_lu:
+                        continue  # a stale Jacobian was singular: take a new one
+                for f in range(nf):
+                    for i in range(nc):
+                        step[f, i] = res[f, i] - (y[f, i] - y0[f, i]) / dtau
+                _interleave(step, order, rhs)
+                if bordered:
+                    rhs[n - 1] = -res[cfield, nc - 1]
+                banded.solve(lu, bw, piv, row, bordered, z, denom, rhs)
+                _deinterleave(rhs, order, step)
+                size = np.max(np.abs(step))
+                if not np.isfinite(size) or size > last:
+                    if factored and exact:  # no contraction even with a new Jacobian
+                        break
+                    have_lu = False  # retry from here with a new Jacobian
+                    continue
+                if size > max_step:
+                    step *= max_step / size
+                y += step
+                evaluate(y)
+                if not np.all(np.isfinite(res)):
+                    break
+                if size <= 1e-10 + 1e-3 * np.max(np.abs(y - y0)):
+                    ok = True
+                    break
+                if size > 0.3 * last:
+                    have_lu = False  # slow contraction: refresh the Jacobian
+                last = size
+            if ok:
+                break
+            chord = False
+            dtau *= 0.25
+            if dtau < 1e-12:
+                y[:] = y0
+                norm = evaluate(y)
+                if norm < floor_tol:
+                    jacobians += 1
+                    if newton_size() < STEP_TOL:
+                        return STALLED, iteration - 1, jacobians, norm
+                return COLLAPSED, iteration - 1, jacobians, norm
+        jac_at_start = False
+        chord = inner <= CHORD_INNER
+        norm = np.max(np.abs(scaled))
+        if norm > 0.5 * best:
+            stall += 1
+        else:
+            stall = 0
+        best = min(best, norm)
+        history[iteration] = norm
+        dtau = min(dtau * (10.0 if inner <= 2 else 3.0 if inner <= 4 else 1.0), 1e14)
+    return MAX_ITER, max_iter, jacobians, norm
