@@ -221,7 +221,8 @@ def plot_solution(sol, path=None):
 
 def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSEST,
                   **solver_options):
-    """Steady state of a Couette scene; ``initial`` may be a previous solution (warm start).
+    """Steady state of a Couette scene; ``initial`` may be a previous solution (warm start,
+    rescaled to this scene's wall speed) or a state.
 
     A cold start on a fine grid goes through coarser grids first (grid
     sequencing, :func:`~granpde.solvers.continuation.refine`, down to
@@ -235,10 +236,8 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     if scene.model.family == "mu_i":
         return MuICouetteSolution(scene, solve_mu_i_couette(scene))
     pde = CouettePDE(scene)
-    if isinstance(initial, CouetteSolution):
-        initial = initial.state
     if initial is not None:
-        start = pde.state_from_arrays(*np.asarray(initial.data))
+        start = pde.state_from_arrays(*_rescaled(initial, scene))
         return CouetteSolution(scene, pde, solve_steady(
             pde, start, **{"dtau": WARM_DTAU, **solver_options}))
 
@@ -254,6 +253,16 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
         result = refine(lambda n: pde if n == scene.cells else CouettePDE(scene.with_(cells=n)),
                         scene.cells, coarsest=coarsest, first=cold, **solver_options)
     return CouetteSolution(scene, pde, result)
+
+
+def _rescaled(initial, scene: Couette) -> np.ndarray:
+    """Fields of a warm start; a previous solution at another wall speed is rescaled by
+    the speed ratio (u ~ V, T ~ V^2: exact for the scale-free kinetic models)."""
+    if not isinstance(initial, CouetteSolution):
+        return np.asarray(initial.data)
+    u, temp, nu = np.asarray(initial.state.data)
+    ratio = scene.speed_scale / initial.scene.speed_scale
+    return np.array([u * ratio, temp * ratio**2, nu])
 
 
 def _friction_homotopy(scene: Couette, **options) -> SteadyResult:

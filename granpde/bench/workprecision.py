@@ -620,7 +620,8 @@ def markdown(report: dict) -> str:
               "granpde's 256-cell solve, over that solve's time. *Nearest*: over all "
               "competitor points, the smallest ratio to the cheapest granpde grid at least "
               "as accurate (py-pde: steady runs, else the best capped run); *with "
-              "Richardson*: a granpde pair N+2N counts as a granpde point.", "",
+              "Richardson*: the extrapolation of one grid-sequenced solve (from its last two or "
+              "three grids, `CouetteSolution.extrapolated`) counts as a granpde point.", "",
               "| family | competitor | at N=256 | nearest | nearest, with Richardson |",
               "|---|---|---|---|---|"]
     for fam, data in report["families"].items():
@@ -637,7 +638,7 @@ def markdown(report: dict) -> str:
         ref = data["reference"]
         lines += [f"## {fam}", "",
                   f"Reference tau_i = {_fmt(ref.get('value'), '.10g')} Pa (Richardson of N = "
-                  f"{ref.get('sizes')}, observed order {_fmt(ref.get('order'), '.3f')}, "
+                  f"{ref.get('cells')}, observed order {_fmt(ref.get('order'), '.3f')}, "
                   f"uncertainty {_fmt(ref.get('uncertainty'), '.2g')} Pa)."]
         if "bvp_check" in ref:
             b = ref["bvp_check"]

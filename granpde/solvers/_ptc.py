@@ -115,7 +115,7 @@ def ptc(rates, block, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, 
         r0[:] = res
         while True:
             # one implicit-Euler step (y - y0)/dtau = R(y), by Newton from y0
-            ok, inner, have_lu, last = False, 0, False, np.inf
+            ok, inner, have_lu, last, stale = False, 0, False, np.inf, False
             denom, exact, factored = 1.0, False, False
             y[:] = y0
             res[:] = r0
@@ -124,6 +124,7 @@ def ptc(rates, block, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, 
                 if factored:
                     if inner == 1 and (jac_at_start or chord):
                         exact = jac_at_start
+                        stale = not exact
                     else:
                         jacobian(y)
                         jacobians += 1
@@ -186,5 +187,6 @@ def ptc(rates, block, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, 
             stall = 0
         best = min(best, norm)
         history[iteration] = norm
-        dtau = min(dtau * (10.0 if inner <= 2 else 3.0 if inner <= 4 else 1.0), 1e14)
+        work = inner - 2 if stale else inner  # a chord start costs about two passes
+        dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), 1e14)
     return MAX_ITER, max_iter, jacobians, norm

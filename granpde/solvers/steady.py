@@ -9,7 +9,9 @@ Each pseudo-time step is an implicit Euler step ``(y - y_old)/dtau = R(y)``
 solved by Newton with a banded finite-difference Jacobian (a bordered solve
 when a constraint holds a conserved quantity); ``dtau`` grows when Newton
 converges fast and shrinks when it does not, until the steps are plain
-Newton on ``R(y) = 0``.
+Newton on ``R(y) = 0``. A Jacobian is kept while Newton contracts fast, also
+into the next step (chord iterations). The whole loop is compiled
+(:mod:`._ptc`); this module prepares the problem and reports the outcome.
 """
 
 from __future__ import annotations

@@ -384,3 +384,14 @@ def test_a_failing_coarse_grid_falls_back_to_finer_ones():
     assert calls == [16, 32, 64]
     assert res.levels == []
     _close(res.state, solve_couette(scene, tol=1e-10, coarsest=None).state, rtol=1e-8)
+
+
+def test_warm_start_is_rescaled_to_the_new_wall_speed():
+    """Without friction the discrete system is scale-free (u ~ V, T ~ V^2): a previous
+    solution at a 10x lower speed, rescaled, is already the steady state."""
+    base = SCENES["ktgf/no-slip/adiabatic/fill"]
+    slow = solve_couette(base.with_(wall_speed=0.1), tol=1e-10)
+    fast = solve_couette(base.with_(wall_speed=1.0), initial=slow, tol=1e-10)
+    assert fast.result.iterations == 0
+    cold = solve_couette(base.with_(wall_speed=1.0), tol=1e-10)
+    _close(fast.state, cold.state, rtol=1e-8)
