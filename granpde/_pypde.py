@@ -18,7 +18,8 @@ class GranularPDEBase(PDEBase):
     """A py-pde PDE whose compiled path is a kernel ``func(data, out, *args)``.
 
     Subclasses implement :meth:`rate_kernel` (returning ``(func, args)`` with a
-    numba-compiled ``func``) and the readable numpy ``evolution_rate(state, t)``.
+    numba-compiled ``func``; the last of ``args`` is a work array the kernel may keep
+    between calls) and the readable numpy ``evolution_rate(state, t)``.
     """
 
     explicit_time_dependence = False
@@ -38,10 +39,11 @@ class GranularPDEBase(PDEBase):
 
     def make_evolution_rate(self, state, backend):
         func, args = self.rate_kernel()
+        params = args[:-1]  # py-pde freezes captured arrays: a fresh work array per call
 
         def evolution_rate(state_data, t):
             out = np.empty_like(state_data)
-            func(state_data, out, *args)
+            func(state_data, out, *params, np.zeros(0))
             return out
 
         return evolution_rate

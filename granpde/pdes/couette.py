@@ -40,8 +40,7 @@ class CouettePDE(GranularPDEBase):
         return Kernel(self.scene)
 
     def rate_kernel(self):
-        k = self.kernel
-        return k.compiled[1], (k.r_c, k.r_f, k.par)
+        return self.kernel.compiled[1], self.kernel.args
 
     # states --------------------------------------------------------------------------
     def state_from_arrays(self, u, temperature, nu) -> FieldCollection:

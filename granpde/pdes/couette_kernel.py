@@ -74,6 +74,12 @@ def _log_extrapolate(t0, t1):
     return t0 * math.sqrt(t0 / t1)
 
 
+@njit(cache=True)
+def memo_size(cells: int) -> int:
+    """Length of the coefficient memo of a grid (see ``coefficient_tables``)."""
+    return 8 * (2 * cells + 4)
+
+
 def geometry(scene: Couette):
     """Cell centres, faces and width of the scene's grid."""
     h = scene.gap / scene.cells
@@ -130,16 +136,22 @@ class Kernel:
     def __init__(self, scene: Couette):
         self.r_c, self.r_f, _ = geometry(scene)
         self.par = scene_parameters(scene)
+        self.memo = np.zeros(memo_size(scene.cells))
         self.compiled = _compile(scene)
 
+    @property
+    def args(self) -> tuple:
+        """The array arguments after ``data, out`` of the compiled functions."""
+        return self.r_c, self.r_f, self.par, self.memo
+
     def fluxes(self, data, faces, walls):
-        return self.compiled[0](data, faces, walls, self.r_c, self.r_f, self.par)[0]
+        return self.compiled[0](data, faces, walls, *self.args)[0]
 
     def rates(self, data, out):
-        self.compiled[1](data, out, self.r_c, self.r_f, self.par)
+        self.compiled[1](data, out, *self.args)
 
     def momentum_jacobian(self, data, lower, diag, upper):
-        self.compiled[2](data, lower, diag, upper, self.r_c, self.r_f, self.par)
+        self.compiled[2](data, lower, diag, upper, *self.args)
 
 
 _CACHE: dict[tuple, tuple] = {}
@@ -193,7 +205,43 @@ def _build(scene: Couette):
         return x
 
     @njit
-    def fluxes(data, faces, walls, r_c, r_f, par):
+    def coefficient_tables(nu, gap, memo):
+        """``local`` at the cells, faces and walls: rows (nu, gap, g0, F_p, F_mu, F_kappa,
+        F_gamma, p_f) of cells ``1..n``, faces ``n+1..2n+1`` and walls ``2n+2, 2n+3``
+        (wall nu and gap extrapolated); kept in ``memo`` and reused while nu and the
+        packing gap are unchanged (the finite-difference columns of u and T)."""
+        n = nu.size
+        if memo.size != memo_size(n):
+            memo = np.zeros(memo_size(n))
+        m = memo.reshape((2 * n + 4, 8))
+        if m[0, 0] == 1.0:
+            same = True
+            for i in range(n):
+                if m[1 + i, 0] != nu[i] or m[1 + i, 1] != gap[i]:
+                    same = False
+                    break
+            if same:
+                return m
+        for row in range(1, 2 * n + 4):
+            if row <= n:
+                a, b = nu[row - 1], gap[row - 1]
+            elif row <= 2 * n + 1:
+                k = row - n - 1
+                if k == 0 or k == n:
+                    continue
+                a, b = 0.5 * (nu[k - 1] + nu[k]), 0.5 * (gap[k - 1] + gap[k])
+            else:
+                i0, i1 = (0, 1) if row == 2 * n + 2 else (n - 1, n - 2)
+                a, b = _logit_extrapolate(nu[i0], gap[i0], nu[i1], gap[i1], nu_max)
+            c = local(a, b)
+            m[row, 0], m[row, 1] = a, b
+            for j in range(6):
+                m[row, 2 + j] = c[j]
+        m[0, 0] = 1.0
+        return m
+
+    @njit
+    def fluxes(data, faces, walls, r_c, r_f, par, memo):
         h, rho, d, u_in, u_out, cen, c_m, p_out = (par[0], par[1], par[2], par[3], par[4],
                                                   par[5], par[6], par[7])
         muf_par = par[14:]
@@ -201,16 +249,17 @@ def _build(scene: Couette):
         gap = packing_gaps(data, nu_max)
         n = u.size
         G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
+        tab = coefficient_tables(nu, gap, memo)
         p = np.empty(n)
         dissipation = np.empty(n)  # F_gamma of the cells
         for i in range(n):
-            c = local(nu[i], gap[i])
+            c = tab[1 + i, 2:]
             p[i] = rho * T[i] * c[1] + c[5]
             dissipation[i] = c[4]
         for k in range(1, n):
             nf = 0.5 * (nu[k - 1] + nu[k])
             tf = 0.5 * (T[k - 1] + T[k])
-            c = local(nf, 0.5 * (gap[k - 1] + gap[k]))
+            c = tab[1 + n + k, 2:]
             rate = r_f[k] * (u[k] / r_c[k] - u[k - 1] / r_c[k - 1]) / h
             mu = rho * d * math.sqrt(tf) * c[2]
             tau_f = muf(c[5], rate, muf_par) * rate
@@ -234,9 +283,9 @@ def _build(scene: Couette):
                 slip, jjt, fix = slip_o, jjt_o, fix_o
                 tv, spec, loss = par[11], par[12], par[13]
                 s = u_out - r_f[n] * u[n - 1] / r_c[n - 1]
-            nw, gw = _logit_extrapolate(nu[i0], gap[i0], nu[i1], gap[i1], nu_max)
+            row = tab[2 * n + 2 + side]
+            nw, gw, c = row[0], row[1], row[2:]
             tw = tv if fix else _log_extrapolate(T[i0], T[i1])
-            c = local(nw, gw)
             mu = rho * d * math.sqrt(tw) * c[2]
             k_jj = _JJ * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
             rate = wall_shear_rate(slip, k_jj, s, mu, c[5], h, muf_par)
@@ -275,7 +324,7 @@ def _build(scene: Couette):
         return mu + muf(p_f, rate, muf_par) + rate * mufp(p_f, rate, muf_par)
 
     @njit
-    def momentum_jacobian(data, lower, diag, upper, r_c, r_f, par):
+    def momentum_jacobian(data, lower, diag, upper, r_c, r_f, par, memo):
         h, rho, d = par[0], par[1], par[2]
         muf_par = par[14:]
         u, T, nu = data[0], data[1], data[2]
@@ -292,7 +341,7 @@ def _build(scene: Couette):
             dg_lo[k] = -(r_f[k] ** 3) * slope / (r_c[k - 1] * h)
         faces = np.empty((6, n + 1))
         walls = np.empty(8)
-        fluxes(data, faces, walls, r_c, r_f, par)
+        fluxes(data, faces, walls, r_c, r_f, par, memo)
         for side in range(2):
             k, i0 = (0, 0) if side == 0 else (n, n - 1)
             slip = slip_i if side == 0 else slip_o
@@ -318,12 +367,12 @@ def _build(scene: Couette):
             upper[i] = dg_hi[i + 1] / den
 
     @njit
-    def rates(data, out, r_c, r_f, par):
+    def rates(data, out, r_c, r_f, par, memo):
         h, rho, d = par[0], par[1], par[2]
         n = data.shape[1]
         faces = np.empty((6, n + 1))
         walls = np.empty(8)
-        dissipation = fluxes(data, faces, walls, r_c, r_f, par)[1]
+        dissipation = fluxes(data, faces, walls, r_c, r_f, par, memo)[1]
         T, nu = data[1], data[2]
         for i in range(n):
             heat = 0.5 * (faces[1, i] * r_f[i] + faces[1, i + 1] * r_f[i + 1]) / r_c[i]

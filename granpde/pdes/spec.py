@@ -48,8 +48,8 @@ class SteadySpec:
             that field is held at target (replaces the field's last equation;
             use it for conserved quantities whose level the equations leave free).
         exact_block: ``(field index, f)`` where the numba function
-            ``f(data, lower, diag, upper, a, b, c)`` (with the three parameter
-            arrays of the PDE's rate kernel) fills the exact tridiagonal
+            ``f(data, lower, diag, upper, a, b, c, w)`` (with the four array
+            arguments of the PDE's rate kernel) fills the exact tridiagonal
             derivative of that field's rate with respect to itself; it replaces
             the finite-difference entries (for terms too steep for finite
             differences, such as regularised friction).

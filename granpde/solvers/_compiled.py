@@ -2,8 +2,9 @@
 and the coloured finite-difference banded Jacobian.
 
 A PDE's compiled right-hand side reaches these loops as a first-class
-function of one fixed signature, :data:`RATES` ``rates(data, out, a, b, c)``
-(three 1-D parameter arrays), so the loops are compiled once and cached on
+function of one fixed signature, :data:`RATES` ``rates(data, out, a, b, c, w)``
+(four 1-D arrays: parameters, and work space the kernel may keep between
+calls), so the loops are compiled once and cached on
 disk, whatever the PDE. :func:`rates_cfunc` wraps a numba kernel into that
 form. Transforms are coded as 0 (identity, scaled), 1 (log) and 2 (logit with
 an upper bound).
@@ -20,24 +21,24 @@ IDENTITY, LOG, LOGIT = 0, 1, 2
 _EPS = math.sqrt(np.finfo(np.float64).eps)
 
 _A1, _A2 = types.float64[::1], types.float64[:, ::1]
-#: ``rates(data, out, a, b, c)``: rates of the fields ``data`` (C-contiguous rows) into ``out``
-RATES = types.void(_A2, _A2, _A1, _A1, _A1)
-#: ``block(data, lower, diag, upper, a, b, c)``: an exact tridiagonal derivative (see SteadySpec)
-BLOCK = types.void(_A2, _A1, _A1, _A1, _A1, _A1, _A1)
+#: ``rates(data, out, a, b, c, w)``: rates of the fields ``data`` (C-contiguous rows) into ``out``
+RATES = types.void(_A2, _A2, _A1, _A1, _A1, _A1)
+#: ``block(data, lower, diag, upper, a, b, c, w)``: an exact tridiagonal derivative (SteadySpec)
+BLOCK = types.void(_A2, _A1, _A1, _A1, _A1, _A1, _A1, _A1)
 
 _CFUNCS: dict[tuple, object] = {}
 
 
 def rates_cfunc(func):
-    """``func(data, out, a, b, c)`` (numba) as a :data:`RATES` function; an exception
+    """``func(data, out, a, b, c, w)`` (numba) as a :data:`RATES` function; an exception
     inside it (a division by zero on a pole) gives NaN rates instead."""
     key = ("rates", func)
     if key not in _CFUNCS:
 
         @cfunc(RATES)
-        def rates(data, out, a, b, c):
+        def rates(data, out, a, b, c, w):
             try:
-                func(data, out, a, b, c)
+                func(data, out, a, b, c, w)
             except Exception:  # any failure is reported as NaN
                 out[:] = np.nan
 
@@ -46,14 +47,14 @@ def rates_cfunc(func):
 
 
 def block_cfunc(func):
-    """``func(data, lower, diag, upper, a, b, c)`` (numba) as a :data:`BLOCK` function."""
+    """``func(data, lower, diag, upper, a, b, c, w)`` (numba) as a :data:`BLOCK` function."""
     key = ("block", func)
     if key not in _CFUNCS:
 
         @cfunc(BLOCK)
-        def block(data, lower, diag, upper, a, b, c):
+        def block(data, lower, diag, upper, a, b, c, w):
             try:
-                func(data, lower, diag, upper, a, b, c)
+                func(data, lower, diag, upper, a, b, c, w)
             except Exception:
                 diag[:] = np.nan
 
@@ -68,7 +69,7 @@ def rhs_cfunc(rhs, scalar: bool):
     if key not in _CFUNCS:
 
         @cfunc(RATES)
-        def rates(data, out, a, b, c):
+        def rates(data, out, a, b, c, w):
             try:
                 if scalar:
                     out[0, :] = rhs(data[0], 0.0)
@@ -82,7 +83,7 @@ def rhs_cfunc(rhs, scalar: bool):
 
 
 @cfunc(BLOCK, cache=True)
-def no_block(data, lower, diag, upper, a, b, c):
+def no_block(data, lower, diag, upper, a, b, c, w):
     """Placeholder when a PDE has no exact block."""
 
 
@@ -112,11 +113,11 @@ def to_x(y, kinds, scale, upper, x, dxdy):
 
 
 @njit(cache=True)
-def residual(rates, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, target,
+def residual(rates, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weights, target,
              res, scaled, x, dxdy, rate):
     """R(y) = rate(x(y)) * tscale / (dx/dy); ``scaled`` is the rate per magnitude of x."""
     to_x(y, kinds, scale, upper, x, dxdy)
-    rates(x, rate, a, b, c)
+    rates(x, rate, a, b, c, w)
     nf, nc = y.shape
     for f in range(nf):
         for i in range(nc):
@@ -137,7 +138,7 @@ def residual(rates, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, ta
 
 
 @njit(cache=True)
-def banded_jacobian(rates, block, a, b, c, y, r0, kinds, scale, upper, tscale, cfield,
+def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale, cfield,
                     weights, target, stencil, order, complements, exact_field, ab):
     """Band storage ``ab[bw + I - J, J] = dR_I/dy_J`` in cell-interleaved, ``order``-permuted
     unknowns; ``n_fields * (2 stencil + 1)`` residual evaluations; ``complements`` extra
@@ -157,12 +158,12 @@ def banded_jacobian(rates, block, a, b, c, y, r0, kinds, scale, upper, tscale, c
     dxdy = np.empty_like(y)
     rate = np.empty_like(y)
     steps = np.zeros(nc)
-    for colour in range(period):
-        for f in range(nf):
+    for f in range(nf):  # field by field: a kernel keeping work that depends on some fields
+        for colour in range(period):  # (Couette: nu, the last) reuses it for the others
             for j in range(colour, nc, period):
                 steps[j] = _EPS * max(abs(y[f, j]), 1.0)
                 yp[f, j] = y[f, j] + steps[j]
-            residual(rates, a, b, c, yp, kinds, scale, upper, tscale, cfield, weights, target,
+            residual(rates, a, b, c, w, yp, kinds, scale, upper, tscale, cfield, weights, target,
                      res, scaled, x, dxdy, rate)
             for j in range(colour, nc, period):
                 yp[f, j] = y[f, j]
@@ -177,7 +178,7 @@ def banded_jacobian(rates, block, a, b, c, y, r0, kinds, scale, upper, tscale, c
     if exact_field >= 0:
         to_x(y, kinds, scale, upper, x, dxdy)
         lower, diag, up = np.zeros(nc), np.zeros(nc), np.zeros(nc)
-        block(x, lower, diag, up, a, b, c)
+        block(x, lower, diag, up, a, b, c, w)
         p = pos[exact_field]
         d = dxdy[exact_field]
         for i in range(nc):

@@ -39,7 +39,7 @@ def _deinterleave(v, order, out):
 
 
 @njit(cache=True)
-def ptc(rates, block, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, target,
+def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weights, target,
         stencil, order, complements, exact_field, tol, floor_tol, max_iter, dtau, max_step,
         history):
     """Steady state of R(y) = 0 from ``y`` (updated in place).
@@ -68,12 +68,12 @@ def ptc(rates, block, a, b, c, y, kinds, scale, upper, tscale, cfield, weights, 
     r0 = np.empty((nf, nc))
 
     def evaluate(v):
-        residual(rates, a, b, c, v, kinds, scale, upper, tscale, cfield, weights, target,
+        residual(rates, a, b, c, w, v, kinds, scale, upper, tscale, cfield, weights, target,
                  res, scaled, x, dxdy, rate)
         return np.max(np.abs(scaled))
 
     def jacobian(v):
-        banded_jacobian(rates, block, a, b, c, v, res, kinds, scale, upper, tscale, cfield,
+        banded_jacobian(rates, block, a, b, c, w, v, res, kinds, scale, upper, tscale, cfield,
                         weights, target, stencil, order, complements, exact_field, jac)
         if bordered:
             constraint_row(v, kinds, scale, upper, cfield, weights, target, nf, row)

@@ -14,7 +14,7 @@ import numpy as np
 from .steady import SteadyResult, SteadyStateError, solve_steady
 
 #: pseudo time step of a warm start: close to the solution, go straight to Newton
-WARM_DTAU = 1e2
+WARM_DTAU = 1e3
 
 
 def sweep(

@@ -66,13 +66,13 @@ class SteadyResult:
 
 def _kernels(pde, state) -> tuple:
     """``(rates, args)``: the compiled rate function (:data:`._compiled.RATES`) and its
-    three parameter arrays, for a granpde PDE or any py-pde PDE."""
+    four array arguments, for a granpde PDE or any py-pde PDE."""
     if hasattr(pde, "rate_kernel"):
         func, args = pde.rate_kernel()
         return _compiled.rates_cfunc(func), args
     rhs = pde.make_pde_rhs(state, backend="numba")
     empty = np.zeros(1)
-    return _compiled.rhs_cfunc(rhs, state.data.ndim == 1), (empty, empty, empty)
+    return _compiled.rhs_cfunc(rhs, state.data.ndim == 1), (empty,) * 4
 
 
 _KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compiled.LOGIT}
