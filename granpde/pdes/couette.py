@@ -116,13 +116,16 @@ class CouettePDE(GranularPDEBase):
             lo = np.where(high, lo, mid)
         return 0.5 * (lo + hi)
 
-    def _shear_temperature(self, nu: float, rate: float) -> float:
+    def _shear_temperature(self, nu, rate: float, c=None):
+        """Homogeneous-shear temperature at fraction(s) ``nu`` (``c``: their coefficients)."""
         s = self.scene
-        c = s.model.coefficients(nu)
+        c = s.model.coefficients(nu) if c is None else c
         t_fixed = [w.value for w in (s.inner, s.outer) if w.temperature == "fixed"]
-        if c["F_gamma"] > 0:
-            return float((s.diameter * rate) ** 2 * c["F_mu"] / c["F_gamma"])
-        return float(t_fixed[0] if t_fixed else (s.diameter * rate) ** 2)
+        fallback = t_fixed[0] if t_fixed else (s.diameter * rate) ** 2
+        gamma = np.asarray(c["F_gamma"])
+        ratio = np.asarray(c["F_mu"]) / np.where(gamma > 0, gamma, 1.0)
+        temp = np.where(gamma > 0, (s.diameter * rate) ** 2 * ratio, fallback)
+        return float(temp) if temp.ndim == 0 else temp
 
     def _fraction_at_pressure(self, pressure: float, rate: float) -> float:
         """Fraction of homogeneous shear at ``pressure`` on the dense branch."""
@@ -130,10 +133,11 @@ class CouettePDE(GranularPDEBase):
 
         def excess(nu):
             c = s.model.coefficients(nu)
-            return s.density * self._shear_temperature(nu, rate) * c["F_p"] + c["p_f"] - pressure
+            return (s.density * self._shear_temperature(nu, rate, c) * c["F_p"] + c["p_f"]
+                    - pressure)
 
         grid = np.linspace(0.01, s.model.nu_max * (1.0 - 1e-6), 400)
-        ex = np.array([excess(x) for x in grid])
+        ex = excess(grid)
         up = np.nonzero((ex[:-1] < 0) & (ex[1:] >= 0))[0]
         if up.size:
             return brentq(excess, grid[up[-1]], grid[up[-1] + 1], xtol=1e-12)
