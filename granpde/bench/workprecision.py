@@ -66,6 +66,7 @@ from .steppers import run_to_steady
 FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 #: a sweep step: the wall speed changes by this factor
 SWEEP_FACTOR = 1.05
+ONE_GRID = "granpde steady, one grid (no sequencing)"
 
 
 @dataclass(frozen=True)
@@ -328,7 +329,6 @@ def sweep_step(family: str, cells: int, repeats: int) -> dict:
             "iterations": sol.result.iterations, "factor": SWEEP_FACTOR}
 
 
-ONE_GRID = "granpde steady, one grid (no sequencing)"
 GRANPDE = ("granpde steady (warm)",)
 GRANPDE_R = ("granpde steady (warm)", "granpde steady + Richardson")
 
@@ -493,6 +493,7 @@ def run_report(quick: bool = True, log=print, cfg: Config | None = None) -> dict
 _MARKERS = {
     "granpde steady (warm)": ("o", "C0"),
     "granpde steady + Richardson": ("P", "C9"),
+    ONE_GRID: ("h", "C8"),
     "granpde steady (cold process)": ("s", "C1"),
     "granpde steady (cold process, empty numba cache)": ("X", "C1"),
     "granpde-implicit to steady": ("D", "C2"),
