@@ -19,6 +19,7 @@ from numba import cfunc, njit, types
 
 IDENTITY, LOG, LOGIT = 0, 1, 2
 _EPS = math.sqrt(np.finfo(np.float64).eps)
+_CBRT_EPS = np.finfo(np.float64).eps ** (1.0 / 3.0)
 
 _A1, _A2 = types.float64[::1], types.float64[:, ::1]
 #: ``rates(data, out, a, b, c, w)``: rates of the fields ``data`` (C-contiguous rows) into ``out``
@@ -139,11 +140,13 @@ def residual(rates, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weights,
 
 @njit(cache=True)
 def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale, cfield,
-                    weights, target, stencil, order, complements, exact_field, ab):
+                    weights, target, stencil, order, complements, exact_field, central, ab):
     """Band storage ``ab[bw + I - J, J] = dR_I/dy_J`` in cell-interleaved, ``order``-permuted
-    unknowns; ``n_fields * (2 stencil + 1)`` residual evaluations; ``complements`` extra
-    rows of x for the kernel (see :func:`to_x`). The tridiagonal self-derivative of
-    ``exact_field`` (if >= 0) comes from ``block`` instead of finite differences."""
+    unknowns; ``n_fields * (2 stencil + 1)`` residual evaluations (twice as many for
+    ``central`` differences, ~1e-10 instead of ~1e-8 relative accuracy: Newton's
+    contraction is this error times the condition number, which grows like cells^2);
+    ``complements`` extra rows of x for the kernel (see :func:`to_x`). The tridiagonal
+    self-derivative of ``exact_field`` (if >= 0) comes from ``block`` instead."""
     nf, nc = y.shape
     bw = nf * (stencil + 1) - 1
     period = 2 * stencil + 1
@@ -153,20 +156,29 @@ def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale
     ab[:] = 0.0
     yp = y.copy()
     res = np.empty_like(y)
+    back = r0.copy()
     scaled = np.empty_like(y)
     x = np.empty((nf + complements, nc))
     dxdy = np.empty_like(y)
     rate = np.empty_like(y)
     steps = np.zeros(nc)
+    rel = _CBRT_EPS if central else _EPS
     for f in range(nf):  # field by field: a kernel keeping work that depends on some fields
         for colour in range(period):  # (Couette: nu, the last) reuses it for the others
             for j in range(colour, nc, period):
-                steps[j] = _EPS * max(abs(y[f, j]), 1.0)
+                steps[j] = rel * max(abs(y[f, j]), 1.0)
+            if central:
+                for j in range(colour, nc, period):
+                    yp[f, j] = y[f, j] - steps[j]
+                residual(rates, a, b, c, w, yp, kinds, scale, upper, tscale, cfield, weights,
+                         target, back, scaled, x, dxdy, rate)
+            for j in range(colour, nc, period):
                 yp[f, j] = y[f, j] + steps[j]
             residual(rates, a, b, c, w, yp, kinds, scale, upper, tscale, cfield, weights, target,
                      res, scaled, x, dxdy, rate)
             for j in range(colour, nc, period):
                 yp[f, j] = y[f, j]
+            span = 2.0 if central else 1.0
             for i in range(nc):
                 j = i + (colour - i + stencil) % period - stencil
                 if j < 0 or j >= nc:
@@ -174,7 +186,7 @@ def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale
                 col = j * nf + pos[f]
                 for g in range(nf):
                     row = i * nf + pos[g]
-                    ab[bw + row - col, col] = (res[g, i] - r0[g, i]) / steps[j]
+                    ab[bw + row - col, col] = (res[g, i] - back[g, i]) / (span * steps[j])
     if exact_field >= 0:
         to_x(y, kinds, scale, upper, x, dxdy)
         lower, diag, up = np.zeros(nc), np.zeros(nc), np.zeros(nc)

@@ -20,6 +20,7 @@ STALL = 8  # steps without halving the best residual that count as a stall
 STEP_TOL = 1e-9  # a plain Newton step below this (in the transformed unknowns) is converged
 MAX_INNER = 10  # Newton iterations per pseudo-time step
 CHORD_INNER = 3  # a step that took at most this many passes its Jacobian to the next
+CENTRAL_CELLS = 1024  # finer grids get central-difference Jacobians (see banded_jacobian)
 
 
 @njit(cache=True)
@@ -51,6 +52,7 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
     n = nf * nc
     bw = nf * (stencil + 1) - 1
     bordered = cfield >= 0
+    central = nc > CENTRAL_CELLS
     jac = np.empty((2 * bw + 1, n))
     mat = np.empty((2 * bw + 1, n))
     lu = np.empty((3 * bw + 1, n))
@@ -74,7 +76,7 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
 
     def jacobian(v):
         banded_jacobian(rates, block, a, b, c, w, v, res, kinds, scale, upper, tscale, cfield,
-                        weights, target, stencil, order, complements, exact_field, jac)
+                        weights, target, stencil, order, complements, exact_field, central, jac)
         if bordered:
             constraint_row(v, kinds, scale, upper, cfield, weights, target, nf, row)
 

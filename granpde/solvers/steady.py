@@ -144,12 +144,13 @@ class SteadyProblem:
         out[self.order] = v.reshape(self.shape[1], self.shape[0]).T
         return out
 
-    def jacobian(self, y: np.ndarray, r0: np.ndarray) -> np.ndarray:
-        """dR/dy in band storage (interleaved, permuted unknowns)."""
+    def jacobian(self, y: np.ndarray, r0: np.ndarray, *, central: bool = False) -> np.ndarray:
+        """dR/dy in band storage (interleaved, permuted unknowns), by forward or central
+        differences."""
         ab = np.empty((2 * self.bw + 1, y.size))
         _compiled.banded_jacobian(self.rates, self.block, *self.args, np.ascontiguousarray(y),
                                   r0, *self._common(), self.spec.stencil, self.order_array,
-                                  self.complements, self.exact_field, ab)
+                                  self.complements, self.exact_field, central, ab)
         return ab
 
     def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step):

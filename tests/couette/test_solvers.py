@@ -395,3 +395,35 @@ def test_warm_start_is_rescaled_to_the_new_wall_speed():
     assert fast.result.iterations == 0
     cold = solve_couette(base.with_(wall_speed=1.0), tol=1e-10)
     _close(fast.state, cold.state, rtol=1e-8)
+
+
+def _band_matvec(ab, bw, v):
+    out = np.zeros(v.size)
+    for j in range(v.size):
+        for i in range(max(0, j - bw), min(v.size, j + bw + 1)):
+            out[i] += ab[bw + i - j, j] * v[j]
+    return out
+
+
+def test_central_difference_jacobian_is_more_accurate():
+    """The directional derivative of R against a Richardson-extrapolated central difference:
+    central differences (used above 1024 cells, where the condition number turns the forward
+    differences' ~1e-8 error into slow Newton convergence) are far more accurate."""
+    scene = SCENES["divergence/no-slip/adiabatic/fill"]
+    pde = CouettePDE(scene)
+    prob = SteadyProblem(pde)
+    y = solve_couette(scene, tol=1e-10).result.unknowns
+    r0 = prob.residual(y)
+    v = np.random.default_rng(3).standard_normal(y.shape)
+
+    def slope(eps):
+        return prob.interleave(prob.residual(y + eps * v) - prob.residual(y - eps * v)) / (2 * eps)
+
+    exact = (4 * slope(5e-5) - slope(1e-4)) / 3
+    rows = slice(0, y.size - 1)  # the constraint row is replaced in the solve
+    err = {}
+    for central in (False, True):
+        jv = _band_matvec(prob.jacobian(y, r0, central=central), prob.bw, prob.interleave(v))
+        err[central] = np.max(np.abs(jv - exact)[rows]) / np.max(np.abs(exact)[rows])
+    assert err[False] < 1e-5
+    assert err[True] < 0.05 * err[False]
