@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import gc
 import os
 import platform
 import subprocess
@@ -80,14 +79,9 @@ def describe(m: dict) -> str:
 
 
 def timed(func: Callable[[], object], repeats: int = 3) -> tuple[float, list[float], object]:
-    """Median wall time of ``repeats`` calls of ``func`` (perf_counter), all times, last result.
-
-    The garbage of earlier calls is collected before each call (not inside it), so a
-    collection triggered by the benchmark's own bookkeeping is not timed.
-    """
+    """Median wall time of ``repeats`` calls of ``func`` (perf_counter), all times, last result."""
     times, result = [], None
     for _ in range(max(1, repeats)):
-        gc.collect()
         start = time.perf_counter()
         result = func()
         times.append(time.perf_counter() - start)
