@@ -28,15 +28,6 @@ class GranularPDEBase(PDEBase):
     def rate_kernel(self) -> tuple[Callable, tuple]:
         raise NotImplementedError
 
-    def compiled_rates(self) -> Callable:
-        """``rates(data, out)`` for granpde's own solvers (no per-scene compilation)."""
-        func, args = self.rate_kernel()
-
-        def rates(data, out):
-            func(data, out, *args)
-
-        return rates
-
     def make_evolution_rate(self, state, backend):
         func, args = self.rate_kernel()
         params = args[:-1]  # py-pde freezes captured arrays: a fresh work array per call

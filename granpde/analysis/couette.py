@@ -241,17 +241,18 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
         return CouetteSolution(scene, pde, solve_steady(
             pde, start, **{"dtau": WARM_DTAU, **solver_options}))
 
+    def make(cells):
+        return pde if cells == scene.cells else CouettePDE(scene.with_(cells=cells))
+
     def cold(cells):
-        grid = scene.with_(cells=cells)
         if scene.model.has_friction:
-            return _friction_homotopy(grid, **solver_options)
-        return solve_steady(CouettePDE(grid), **solver_options)
+            return _friction_homotopy(scene.with_(cells=cells), **solver_options)
+        return solve_steady(make(cells), **solver_options)
 
     if coarsest is None:
         result = cold(scene.cells)
     else:
-        result = refine(lambda n: pde if n == scene.cells else CouettePDE(scene.with_(cells=n)),
-                        scene.cells, coarsest=coarsest, first=cold, **solver_options)
+        result = refine(make, scene.cells, coarsest=coarsest, first=cold, **solver_options)
     return CouetteSolution(scene, pde, result)
 
 

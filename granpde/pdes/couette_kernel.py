@@ -128,9 +128,10 @@ class Kernel:
     ``cells + 1`` faces and ``walls`` = (slip speed, wall temperature, wall nu,
     wall packing gap) of the inner then outer wall, and returns the cell pressure
     (the compiled function also returns the cells' dissipation coefficient);
-    ``rates(data, out)`` is the PDE's right-hand side;
-    ``momentum_jacobian(data, lower, diag, upper)`` the exact derivative of
-    the rate of ``u`` with respect to ``u``.
+    ``rates(data, out)`` is the PDE's right-hand side. ``compiled`` holds the
+    numba functions ``(fluxes, rates, momentum_jacobian)``, taking :attr:`args`
+    after their own arrays; the last fills the exact derivative of the rate of
+    ``u`` with respect to ``u`` (the steady solver's exact block).
     """
 
     def __init__(self, scene: Couette):
@@ -149,9 +150,6 @@ class Kernel:
 
     def rates(self, data, out):
         self.compiled[1](data, out, *self.args)
-
-    def momentum_jacobian(self, data, lower, diag, upper):
-        self.compiled[2](data, lower, diag, upper, *self.args)
 
 
 _CACHE: dict[tuple, tuple] = {}

@@ -103,16 +103,14 @@ def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
             if len(levels) == 1:
                 raise
             levels = levels[1:]
-    coarse = make_pde(levels[0]).grid.axes_coords[0] if len(levels) > 1 else None
     for n in levels[1:]:
         pde = make_pde(n)
-        fine = pde.grid.axes_coords[0]
-        guess = _interpolate(stages[-1].unknowns, coarse, fine)
+        coarse = stages[-1].problem.pde.grid.axes_coords[0]
+        guess = _interpolate(stages[-1].unknowns, coarse, pde.grid.axes_coords[0])
         try:
             stages.append(solve_steady(pde, unknowns=guess, **{"dtau": WARM_DTAU, **options}))
         except SteadyStateError:
             stages.append(cold(n))
-        coarse = fine
     result = _combined(stages)
     result.levels = stages[:-1]
     return result
