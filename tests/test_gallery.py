@@ -7,6 +7,7 @@ import ast
 import os
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -16,6 +17,7 @@ SCRIPTS = sorted(GALLERY.glob("*.py"))
 SECTIONS = ("# %% Parameters", "# %% Scene", "# %% Model", "# %% Solve", "# %% Analysis")
 FIELDS = ("Context:", "Equations:", "Expected runtime:", "Reference:")
 TIMEOUT = 120  # s per script (each is written to take under a minute on 2 cores)
+WORKERS = 2  # the scripts are independent processes: two at a time on the 2-core CI
 
 
 def test_gallery_has_scripts():
@@ -51,16 +53,32 @@ def test_readme_lists_every_script():
         assert f"`{script.name}`" in readme, script.name
 
 
+@pytest.fixture(scope="module")
+def gallery_runs(tmp_path_factory) -> dict:
+    """Every script run as a user would (``python script.py`` in an empty folder, output
+    into ``GRANPDE_GALLERY_OUT``), two at a time: script -> (folder, process or the
+    output a timeout left)."""
+
+    def run(script):
+        root = tmp_path_factory.mktemp(script.stem)
+        env = {**os.environ, "MPLBACKEND": "Agg", "GRANPDE_GALLERY_OUT": str(root / "output")}
+        try:
+            return root, subprocess.run([sys.executable, str(script)], cwd=root, env=env,
+                                        capture_output=True, text=True, timeout=TIMEOUT,
+                                        check=False)
+        except subprocess.TimeoutExpired as err:
+            return root, err.stdout.decode() if isinstance(err.stdout, bytes) else err.stdout or ""
+
+    with ThreadPoolExecutor(WORKERS) as pool:
+        return dict(zip(SCRIPTS, pool.map(run, SCRIPTS), strict=True))
+
+
 @pytest.mark.parametrize("script", SCRIPTS, ids=[s.stem for s in SCRIPTS])
-def test_script_runs_and_writes_its_figure(script, tmp_path):
-    out = tmp_path / "output"
-    env = {**os.environ, "MPLBACKEND": "Agg", "GRANPDE_GALLERY_OUT": str(out)}
-    try:
-        proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env,
-                              capture_output=True, text=True, timeout=TIMEOUT, check=False)
-    except subprocess.TimeoutExpired as err:
-        partial = err.stdout.decode() if isinstance(err.stdout, bytes) else err.stdout or ""
-        pytest.fail(f"{script.name} ran past {TIMEOUT} s:\n{partial[-2000:]}")
+def test_script_runs_and_writes_its_figure(script, gallery_runs):
+    root, proc = gallery_runs[script]
+    if isinstance(proc, str):
+        pytest.fail(f"{script.name} ran past {TIMEOUT} s:\n{proc[-2000:]}")
+    out = root / "output"
     assert proc.returncode == 0, (
         f"{script.name} exited with {proc.returncode}\n--- stdout\n{proc.stdout[-3000:]}"
         f"\n--- stderr\n{proc.stderr[-3000:]}")
@@ -70,4 +88,4 @@ def test_script_runs_and_writes_its_figure(script, tmp_path):
         assert png.stat().st_size > 0, png
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
     assert proc.stdout.strip(), "the script should print a short result"
-    assert list(tmp_path.iterdir()) == [out], "the script wrote outside its output folder"
+    assert list(root.iterdir()) == [out], "the script wrote outside its output folder"

@@ -9,11 +9,12 @@ from functools import cached_property
 import numpy as np
 
 from ..pdes.couette import CouettePDE
+from ..pdes.couette_fourth import fill_weights
 from ..pdes.couette_kernel import FACE_ROWS
 from ..scenes.couette import Couette
-from ..solvers.continuation import WARM_DTAU, homotopy, refine
+from ..solvers.continuation import WARM_DTAU, combined, homotopy, interpolate, refine
 from ..solvers.mu_i_couette import MuIProfile, solve_mu_i_couette
-from ..solvers.steady import SteadyResult, solve_steady
+from ..solvers.steady import ORDERS, SteadyResult, SteadyStateError, solve_steady
 from .richardson import richardson
 
 #: coarsest grid of the grid sequencing of cold solves
@@ -29,6 +30,8 @@ class CouetteSolution:
     scene: Couette
     pde: CouettePDE
     result: SteadyResult
+    #: order of the discretisation solved: 2 (the PDE's finite volumes) or 4
+    order: int = 2
 
     @property
     def state(self):
@@ -54,7 +57,8 @@ class CouetteSolution:
     def _fluxes(self):
         faces = np.empty((len(FACE_ROWS), self.scene.cells + 1))
         walls = np.empty(8)
-        pressure = self.pde.kernel.fluxes(np.ascontiguousarray(self.state.data), faces, walls)
+        pressure = self.pde.fluxes(np.ascontiguousarray(self.state.data), faces, walls,
+                                   self.order)
         return dict(zip(FACE_ROWS, faces, strict=True)), walls, pressure
 
     @property
@@ -84,16 +88,21 @@ class CouetteSolution:
 
     def coarser(self) -> list[CouetteSolution]:
         """The solutions on the coarser grids of the grid sequence, coarsest first
-        (empty for a warm start or without sequencing)."""
+        (empty for a warm start or without sequencing); of a fourth-order solution,
+        the fourth-order solutions there (each solved now from the sequence's own)."""
         out = []
         for level in self.result.levels:
             scene = self.scene.with_(cells=level.unknowns.shape[1])
-            out.append(CouetteSolution(scene, level.problem.pde, level))
+            if self.order == 4:
+                level = solve_steady(level.problem.pde, unknowns=level.unknowns, order=4,
+                                     dtau=WARM_DTAU)
+            out.append(CouetteSolution(scene, level.problem.pde, level, self.order))
         return out
 
     def extrapolated(self, quantity: str = "shear_stress_inner") -> dict:
         """Richardson extrapolation of a scalar property (default the inner-wall shear
-        stress) from this grid and up to two coarser grids of the grid sequence
+        stress) from this grid and up to two coarser grids of the grid sequence, at
+        the solution's order
         (:func:`~granpde.analysis.richardson.richardson`: value, observed order,
         uncertainty)."""
         if quantity not in EXTRAPOLATED:
@@ -105,7 +114,7 @@ class CouetteSolution:
                    "with cells = 2**k * coarsest")
             raise ValueError(msg)
         values = [getattr(sol, quantity) for sol in grids]
-        return richardson(values, [sol.scene.cells for sol in grids])
+        return richardson(values, [sol.scene.cells for sol in grids], formal=self.order)
 
     @property
     def shear_rate(self) -> np.ndarray:
@@ -119,7 +128,9 @@ class CouetteSolution:
         return (self.r - self.scene.r_inner) / self.scene.diameter
 
     def inventory(self) -> float:
-        """Mean solids fraction of the cell."""
+        """Mean solids fraction of the cell (the quadrature of the solution's order)."""
+        if self.order == 4:
+            return float(fill_weights(self.scene) @ self.nu)
         w = self.r * self.pde.h
         return float(w @ self.nu / w.sum())
 
@@ -140,6 +151,7 @@ class CouetteSolution:
             "stalled": self.result.stalled,
             "iterations": self.result.iterations,
             "seconds": self.result.seconds,
+            "order": self.order,
             "scene": self.scene.describe(),
         }
 
@@ -220,7 +232,7 @@ def plot_solution(sol, path=None):
 
 
 def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSEST,
-                  **solver_options):
+                  order: int = 2, **solver_options):
     """Steady state of a Couette scene; ``initial`` may be a previous solution (warm start,
     rescaled to this scene's wall speed) or a state.
 
@@ -232,9 +244,18 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     model's value (the sharp Coulomb transition is too steep for Newton from
     a poor guess), on the coarsest grid. The mu(I) cell has an exact solution
     (:mod:`granpde.solvers.mu_i_couette`).
+
+    ``order=4`` solves the fourth-order discretisation (:mod:`granpde.pdes.couette_fourth`)
+    by Newton from the second-order solution of the grid sequence one level
+    coarser (or of the scene's grid); kinetic models without friction only.
     """
     if scene.model.family == "mu_i":
         return MuICouetteSolution(scene, solve_mu_i_couette(scene))
+    if order not in ORDERS:
+        msg = f"order must be one of {ORDERS}, got {order!r}"
+        raise ValueError(msg)
+    if order == 4:
+        return _fourth_order(scene, initial, coarsest, solver_options)
     pde = CouettePDE(scene)
     if initial is not None:
         start = pde.state_from_arrays(*_rescaled(initial, scene))
@@ -254,6 +275,35 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     else:
         result = refine(make, scene.cells, coarsest=coarsest, first=cold, **solver_options)
     return CouetteSolution(scene, pde, result)
+
+
+def _fourth_order(scene: Couette, initial, coarsest, options) -> CouetteSolution:
+    if scene.model.has_friction:
+        msg = ("order=4 is not available for models with frictional stress (the regularised "
+               "Coulomb term is too steep for the fourth-order residual's finite-difference "
+               "Jacobian); use order=2")
+        raise ValueError(msg)
+    pde = CouettePDE(scene)
+    warm = {"dtau": WARM_DTAU, **options}
+    if initial is not None:
+        start = pde.state_from_arrays(*_rescaled(initial, scene))
+        return CouetteSolution(scene, pde, solve_steady(pde, start, order=4, **warm), 4)
+    half = scene.cells // 2
+    stages = []
+    if coarsest is not None and scene.cells % 2 == 0 and half >= coarsest:
+        base = solve_couette(scene.with_(cells=half), coarsest=coarsest, **options).result
+        coarse = base.problem.pde.grid.axes_coords[0]
+        guess = interpolate(base.unknowns, coarse, pde.grid.axes_coords[0])
+        try:
+            stages = [base, solve_steady(pde, unknowns=guess, order=4, **warm)]
+        except SteadyStateError:
+            stages = []
+    if not stages:  # the scene's own grid at second order first
+        base = solve_couette(scene, coarsest=coarsest, **options).result
+        stages = [base, solve_steady(pde, unknowns=base.unknowns, order=4, **warm)]
+    result = combined(stages)
+    result.levels = [*base.levels, base] if base.unknowns.shape[1] < scene.cells else base.levels
+    return CouetteSolution(scene, pde, result, 4)
 
 
 def _rescaled(initial, scene: Couette) -> np.ndarray:

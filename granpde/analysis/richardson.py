@@ -10,18 +10,19 @@ import numpy as np
 ORDER = 2.0
 
 
-def richardson(values, cells) -> dict:
+def richardson(values, cells, formal: float = ORDER) -> dict:
     """Extrapolate ``values`` computed on ``cells`` cells (each grid twice the previous).
 
     With three grids the observed order ``p = log2(d1 / d2)`` of the two
-    differences is reported and used when it lies in (1, 3) (else the formal
-    order 2); with two grids the formal order is assumed.
+    differences is reported and used when it lies within 1 of the ``formal``
+    order (2, or 4 for the fourth-order discretisation; else the formal order
+    is used); with two grids the formal order is assumed.
 
     Returns:
         ``value`` (extrapolated), ``order`` (observed, NaN with two grids),
         ``uncertainty`` (difference to the formal-order extrapolation plus the
-        remaining correction, a conservative error estimate), ``order_2_value``,
-        ``values`` and ``cells``.
+        remaining correction, a conservative error estimate), ``formal_value``
+        (the formal-order extrapolation), ``values`` and ``cells``.
     """
     vals = [float(v) for v in values]
     cells = [int(n) for n in cells]
@@ -36,9 +37,9 @@ def richardson(values, cells) -> dict:
     if len(vals) == 3:
         d1 = vals[1] - vals[0]
         order = float(np.log2(abs(d1 / d2))) if d1 and d2 else float("nan")
-    p = order if np.isfinite(order) and 1.0 < order < 3.0 else ORDER
+    p = order if np.isfinite(order) and abs(order - formal) < 1.0 else formal
     value = vals[-1] + d2 / (2.0**p - 1.0)
-    second = vals[-1] + d2 / (2.0**ORDER - 1.0)
+    nominal = vals[-1] + d2 / (2.0**formal - 1.0)
     return {"value": value, "order": order, "cells": cells, "values": vals,
-            "uncertainty": abs(value - second) + abs(d2) * 2.0 ** (-p) / (2.0**p - 1.0),
-            "order_2_value": second}
+            "uncertainty": abs(value - nominal) + abs(d2) * 2.0 ** (-p) / (2.0**p - 1.0),
+            "formal_value": nominal}

@@ -67,6 +67,7 @@ FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 #: a sweep step: the wall speed changes by this factor
 SWEEP_FACTOR = 1.05
 ONE_GRID = "granpde steady, one grid (no sequencing)"
+FOURTH = "granpde steady, 4th order"
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,8 @@ class Config:
     bvp_families: tuple[str, ...]
     exact: tuple[str, ...]
     exact_sizes: tuple[int, ...]
+    fourth_sizes: tuple[int, ...] = ()  # warm grids of the fourth-order discretisation
+    fourth_ref_sizes: tuple[int, int, int] = (512, 1024, 2048)  # its Richardson reference
     sweep_cells: int = 256
 
 
@@ -104,7 +107,8 @@ def config(quick: bool) -> Config:
             steppers={"granpde-implicit": (64,), "euler": (32,), "scipy-bdf-sparse": (64,)},
             stepper_families=FAMILIES, pypde_families=("ktgf",), cap=5.0,
             bvp_tols=(1e-3, 1e-6), bvp_max_nodes=5000, bvp_families=FAMILIES,
-            exact=("dense_limit",), exact_sizes=(64, 256))
+            exact=("dense_limit",), exact_sizes=(64, 256), fourth_sizes=(32, 64, 128, 256),
+            fourth_ref_sizes=(256, 512, 1024))
     return Config(
         quick=False, families=FAMILIES, sizes=(64, 128, 256, 512, 1024, 2048, 4096),
         ref_sizes=(1024, 2048, 4096), repeats=5, big_repeats=3,
@@ -114,7 +118,8 @@ def config(quick: bool) -> Config:
                   "scipy-bdf": (64,), "scipy-bdf-sparse": (64, 256)},
         stepper_families=FAMILIES, pypde_families=FAMILIES, cap=30.0,
         bvp_tols=(1e-3, 1e-4, 1e-6, 1e-8), bvp_max_nodes=20000, bvp_families=FAMILIES,
-        exact=tuple(exact.EXACT), exact_sizes=(64, 128, 256, 512, 1024, 2048))
+        exact=tuple(exact.EXACT), exact_sizes=(64, 128, 256, 512, 1024, 2048),
+        fourth_sizes=(32, 64, 128, 256, 512, 1024))
 
 
 @dataclass
@@ -294,16 +299,41 @@ def _bvp_points(scene_of, cfg: Config, *, warm: bool = True) -> list[Point]:
     return points
 
 
+def _has_fourth(scene_of) -> bool:
+    """The fourth-order discretisation covers kinetic models without friction."""
+    return not scene_of(64).model.has_friction
+
+
+def _fourth_points(scene_of, cfg: Config, sizes=None) -> list[Point]:
+    sizes = sizes or sorted(set(cfg.fourth_sizes) | set(cfg.fourth_ref_sizes))
+    solve_couette(scene_of(64), order=4)  # compile
+    out = []
+    for n in sizes:
+        reps = cfg.repeats if n <= 1024 else cfg.big_repeats
+        if n not in cfg.fourth_sizes:
+            reps = 1
+        out.append(_steady_point(scene_of, n, reps, {"order": 4}, FOURTH))
+    return out
+
+
+def _reference(by_n: dict, sizes, formal: int) -> dict:
+    vals = [by_n[n].tau_inner for n in sizes if n in by_n]
+    if len(vals) < 3:
+        return {"value": float("nan"), "order": float("nan"), "cells": list(sizes),
+                "note": "a reference grid failed", "discretisation_order": formal}
+    return {**richardson(vals, sizes, formal=formal), "discretisation_order": formal}
+
+
 def _errors(points: list[Point], ref: float) -> None:
     for p in points:
         if np.isfinite(p.tau_inner):
             p.error = abs(p.tau_inner - ref) / abs(ref)
 
 
-def growth(points: list[Point]) -> dict:
-    """Fitted exponent k of wall time ~ N^k over the warm steady grids."""
+def growth(points: list[Point], method: str = "granpde steady (warm)") -> dict:
+    """Fitted exponent k of wall time ~ N^k over the warm steady grids of ``method``."""
     pts = sorted((p.extra["cells"], p.seconds) for p in points
-                 if p.method == "granpde steady (warm)" and p.ok and np.isfinite(p.seconds))
+                 if p.method == method and p.ok and np.isfinite(p.seconds))
     out = {"cells": [n for n, _ in pts], "seconds": [t for _, t in pts]}
     if len(pts) >= 2:
         n, t = np.log([x for x, _ in pts]), np.log([y for _, y in pts])
@@ -329,8 +359,11 @@ def sweep_step(family: str, cells: int, repeats: int) -> dict:
             "iterations": sol.result.iterations, "factor": SWEEP_FACTOR}
 
 
-GRANPDE = ("granpde steady (warm)",)
-GRANPDE_R = ("granpde steady (warm)", "granpde steady + Richardson")
+GRANPDE = ("granpde steady (warm)", FOURTH)
+GRANPDE_R = (*GRANPDE, "granpde steady + Richardson")
+#: summary keys and method prefixes of the competitors
+COMPETITORS = (("pypde", "py-pde"), ("bvp", "solve_bvp (first guess)"),
+               ("bvp_seeded", "solve_bvp (guess"), ("implicit", "granpde-implicit"))
 
 
 def speedups(points: list[Point], primary: tuple[str, ...] = GRANPDE) -> list[dict]:
@@ -386,14 +419,18 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
             reps = 1
         warm.append(_steady_point(scene_of, n, reps))
     by_n = {p.extra.get("cells"): p for p in warm if p.ok}
-    ref_vals = [by_n[n].tau_inner for n in cfg.ref_sizes if n in by_n]
-    if len(ref_vals) < 3:
-        reference = {"value": float("nan"), "order": float("nan"),
-                     "note": "a reference grid failed"}
-    else:
-        reference = richardson(ref_vals, cfg.ref_sizes)
+    second = _reference(by_n, cfg.ref_sizes, 2)
+    fourth, fourth_ref = [], None
+    if _has_fourth(scene_of):
+        log(f"[{family}] fourth order")
+        fourth = _fourth_points(scene_of, cfg)
+        by_n4 = {p.extra.get("cells"): p for p in fourth if p.ok}
+        fourth_ref = _reference(by_n4, cfg.fourth_ref_sizes, 4)
+        fourth = [p for p in fourth if not p.ok or p.extra["cells"] in cfg.fourth_sizes]
+    reference = dict(fourth_ref or second)
+    reference["second_order"] = second
     points = [p for p in warm if p.ok and p.extra["cells"] in cfg.sizes] + \
-        [p for p in warm if not p.ok]
+        [p for p in warm if not p.ok] + fourth
     log(f"[{family}] Richardson from the grid sequence; one grid without sequencing")
     points += [_richardson_point(scene_of, n, cfg.repeats) for n in cfg.sizes
                if 2 * COARSEST <= n <= 1024]
@@ -417,26 +454,27 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
     rows = speedups(points)
     rows_r = speedups(points, GRANPDE_R)
     p256 = by_n.get(256)
+    p64 = next((p for p in fourth if p.ok and p.extra["cells"] == 64), None)
     summary = {
         "steady_256_seconds": p256.seconds if p256 else None,
         "steady_256_error": p256.error if p256 else None,
-        "best_pypde": _best(rows, "py-pde", steady_only=True) or
-        _best(rows, "py-pde", steady_only=False),
-        "best_bvp": _best(rows, "solve_bvp"),
-        "best_bvp_vs_richardson": _best(rows_r, "solve_bvp"),
-        "best_implicit": _best(rows, "granpde-implicit"),
+        "fourth_64_seconds": p64.seconds if p64 else None,
+        "fourth_64_error": p64.error if p64 else None,
     }
-    if p256 is not None and np.isfinite(p256.error):
-        for key, prefix in (("pypde", "py-pde"), ("bvp", "solve_bvp"),
-                            ("implicit", "granpde-implicit")):
-            summary[f"{key}_at_256"] = at_error(points, prefix, p256.error, p256.seconds)
+    for key, prefix in COMPETITORS:
+        steady_only = key != "pypde" or _best(rows, prefix, steady_only=True) is not None
+        summary[f"best_{key}"] = _best(rows, prefix, steady_only=steady_only)
+        summary[f"best_{key}_vs_richardson"] = _best(rows_r, prefix, steady_only=steady_only)
+        for tag, pt in (("256", p256), ("fourth_64", p64)):
+            if pt is not None and np.isfinite(pt.error):
+                summary[f"{key}_at_{tag}"] = at_error(points, prefix, pt.error, pt.seconds)
     cold_256 = [p for p in cold if p.extra.get("cells") == 256 and "empty" not in p.method]
     if cold_256:
         summary["cold_256_seconds"] = cold_256[0].seconds
         summary["compile_seconds"] = cold_256[0].extra["compile_s"]
     return {
         "family": family, "reference": reference, "points": [asdict(p) for p in points],
-        "growth": growth(warm),
+        "growth": growth(warm), "growth_fourth": growth(fourth, FOURTH),
         "sweep_step": sweep_step(family, cfg.sweep_cells, cfg.repeats),
         "cold_runs": cold_raw, "speedups": rows, "speedups_with_richardson": rows_r,
         "summary": summary,
@@ -454,6 +492,8 @@ def exact_report(name: str, cfg: Config, log=print) -> dict:
             for n in cfg.exact_sizes]
     points = list(warm) + [_richardson_point(ex.scene, n, cfg.repeats)
                            for n in cfg.exact_sizes if 2 * COARSEST <= n <= 1024]
+    if _has_fourth(ex.scene):
+        points += _fourth_points(ex.scene, cfg, cfg.fourth_sizes)
     points += _bvp_points(ex.scene, cfg)
     _errors(points, ex.tau_inner)
     profile = []
@@ -493,6 +533,7 @@ def run_report(quick: bool = True, log=print, cfg: Config | None = None) -> dict
 _MARKERS = {
     "granpde steady (warm)": ("o", "C0"),
     "granpde steady + Richardson": ("P", "C9"),
+    FOURTH: ("p", "k"),
     ONE_GRID: ("h", "C8"),
     "granpde steady (cold process)": ("s", "C1"),
     "granpde steady (cold process, empty numba cache)": ("X", "C1"),
@@ -546,7 +587,7 @@ def plot(report: dict, path) -> None:
             bad = [q for q in pts if not q["ok"]]
             if ok:
                 ax.loglog([q["error"] for q in ok], [q["seconds"] for q in ok], marker=marker,
-                          color=color, ls="-" if "warm" in method else "none")
+                          color=color, ls="-" if method in GRANPDE else "none")
             if bad:
                 ax.loglog([q["error"] for q in bad], [q["seconds"] for q in bad],
                           marker=marker, color=color, ls="none", mfc="none")
@@ -592,10 +633,11 @@ def markdown(report: dict) -> str:
         "in the same run. Error: relative error of the inner-wall shear stress.", "",
     ]
     lines += ["## Summary", "",
-              "| family | steady N=256 warm [s] | error N=256 | cold process N=256 [s] | "
-              "first-call compile [s] | warm sweep step N=256 [s] | cost exponent k "
-              "(t ~ N^k, 64..max) |",
-              "|---|---|---|---|---|---|---|"]
+              "| family | steady N=256 warm [s] | error N=256 | 4th order N=64 [s] | "
+              "error 4th N=64 | cold process N=256 [s] | first-call compile [s] | "
+              "warm sweep step N=256 [s] | cost exponent k (t ~ N^k, 64..max) | "
+              "k, 4th order |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for fam, data in report["families"].items():
         s = data["summary"]
         g = data["growth"]
@@ -603,11 +645,14 @@ def markdown(report: dict) -> str:
         k = _fmt(g.get("exponent"), ".2f")
         if "exponent_to_2048" in g:
             k += f" (64..2048: {g['exponent_to_2048']:.2f})"
+        k4 = _fmt(data.get("growth_fourth", {}).get("exponent"), ".2f")
         lines.append(
             f"| {fam} | {_fmt(s.get('steady_256_seconds'), '.4f')} | "
-            f"{_fmt(s.get('steady_256_error'), '.1e')} | {_fmt(s.get('cold_256_seconds'))} | "
+            f"{_fmt(s.get('steady_256_error'), '.1e')} | "
+            f"{_fmt(s.get('fourth_64_seconds'), '.4f')} | "
+            f"{_fmt(s.get('fourth_64_error'), '.1e')} | {_fmt(s.get('cold_256_seconds'))} | "
             f"{_fmt(s.get('compile_seconds'))} | "
-            f"{_fmt(sw.get('seconds'), '.4f') if sw.get('ok') else 'failed'} | {k} |")
+            f"{_fmt(sw.get('seconds'), '.4f') if sw.get('ok') else 'failed'} | {k} | {k4} |")
 
     def sp(row):
         if not row:
@@ -617,39 +662,47 @@ def markdown(report: dict) -> str:
                 f"{'' if row['ok'] else ', at cap'})")
 
     lines += ["", "Speed at equal error, as competitor time / granpde time (> 1: granpde "
-              "faster). *At N=256*: the cheapest competitor point at least as accurate as "
-              "granpde's 256-cell solve, over that solve's time. *Nearest*: over all "
-              "competitor points, the smallest ratio to the cheapest granpde grid at least "
+              "faster). *At N=256* (*4th order N=64*): the cheapest competitor point at least "
+              "as accurate as granpde's 256-cell second-order (64-cell fourth-order) solve, "
+              "over that solve's time. *Nearest*: over all competitor points, the smallest "
+              "ratio to the cheapest granpde steady point (second or fourth order) at least "
               "as accurate (py-pde: steady runs, else the best capped run); *with "
-              "Richardson*: the extrapolation of one grid-sequenced solve (from its last two or "
-              "three grids, `CouetteSolution.extrapolated`) counts as a granpde point.", "",
-              "| family | competitor | at N=256 | nearest | nearest, with Richardson |",
-              "|---|---|---|---|---|"]
+              "Richardson*: the extrapolation of one grid-sequenced second-order solve (from "
+              "its last two or three grids, `CouetteSolution.extrapolated`) counts as a "
+              "granpde point too. solve_bvp from the first guess is the baseline a user "
+              "would reach for; seeded by granpde's 32-cell solve (its time included) it is "
+              "a hybrid that contains a granpde solve.", "",
+              "| family | competitor | at N=256 | 4th order N=64 | nearest | "
+              "nearest, with Richardson |",
+              "|---|---|---|---|---|---|"]
+    labels = {"pypde": "best py-pde stock solver", "bvp": "solve_bvp (first guess)",
+              "bvp_seeded": "solve_bvp seeded by granpde N=32",
+              "implicit": "granpde-implicit (time stepper)"}
     for fam, data in report["families"].items():
         s = data["summary"]
-        for key, label, best, best_r in (
-                ("pypde", "best py-pde stock solver", "best_pypde", None),
-                ("bvp", "solve_bvp", "best_bvp", "best_bvp_vs_richardson"),
-                ("implicit", "granpde-implicit (time stepper)", "best_implicit", None)):
-            lines.append(f"| {fam} | {label} | {sp(s.get(f'{key}_at_256'))} | "
-                         f"{sp(s.get(best))} | "
-                         f"{sp(s.get(best_r)) if best_r else '-'} |")
+        for key, _ in COMPETITORS:
+            fourth = sp(s.get(f"{key}_at_fourth_64")) if s.get("fourth_64_seconds") else "-"
+            lines.append(f"| {fam} | {labels[key]} | {sp(s.get(f'{key}_at_256'))} | "
+                         f"{fourth} | {sp(s.get(f'best_{key}'))} | "
+                         f"{sp(s.get(f'best_{key}_vs_richardson'))} |")
     lines.append("")
     for fam, data in report["families"].items():
         ref = data["reference"]
-        lines += [f"## {fam}", "",
-                  f"Reference tau_i = {_fmt(ref.get('value'), '.10g')} Pa (Richardson of N = "
-                  f"{ref.get('cells')}, observed order {_fmt(ref.get('order'), '.3f')}, "
-                  f"uncertainty {_fmt(ref.get('uncertainty'), '.2g')} Pa)."]
+        lines += [f"## {fam}", "", _reference_line(ref)]
+        if ref.get("discretisation_order") == 4:
+            lines.append("Second-order check: " + _reference_line(ref["second_order"]) + (
+                f" Its relative difference to the fourth-order reference: "
+                f"{_fmt(abs(ref['second_order']['value'] / ref['value'] - 1), '.1e')}."))
         if "bvp_check" in ref:
             b = ref["bvp_check"]
             lines.append(f"Cross-check: {b['setting']} gives {b['tau_inner']:.10g} Pa "
                          f"(relative difference {b['relative_difference']:.1e}).")
         lines += ["", *_points_table(data["points"]), ""]
-        g = data["growth"]
-        lines.append("Cost growth (warm steady): " + ", ".join(
-            f"N={n}: {t:.4g} s" for n, t in zip(g["cells"], g["seconds"], strict=True))
-            + f"; fitted exponent {_fmt(g.get('exponent'), '.2f')}.")
+        for label, g in (("", data["growth"]), (", 4th order", data.get("growth_fourth"))):
+            if g and g["cells"]:
+                lines.append(f"Cost growth (warm steady{label}): " + ", ".join(
+                    f"N={n}: {t:.4g} s" for n, t in zip(g["cells"], g["seconds"], strict=True))
+                    + f"; fitted exponent {_fmt(g.get('exponent'), '.2f')}.")
         sw = data["sweep_step"]
         if sw.get("ok"):
             lines.append(f"Warm sweep step (N={sw['cells']}, wall speed x{sw['factor']}): "
@@ -667,6 +720,13 @@ def markdown(report: dict) -> str:
                 for p in data["profile_errors"]))
             lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def _reference_line(ref: dict) -> str:
+    return (f"Reference tau_i = {_fmt(ref.get('value'), '.10g')} Pa (Richardson of "
+            f"order-{ref.get('discretisation_order', 2)} solves on N = {ref.get('cells')}, "
+            f"observed order {_fmt(ref.get('order'), '.3f')}, uncertainty "
+            f"{_fmt(ref.get('uncertainty'), '.2g')} Pa).")
 
 
 def _points_table(points: list[dict]) -> list[str]:

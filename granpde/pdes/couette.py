@@ -17,6 +17,8 @@ from scipy.optimize import brentq
 
 from .._pypde import GranularPDEBase
 from ..scenes.couette import Couette, Wall
+from .couette_fourth import compile_fourth, fill_weights
+from .couette_fourth import memo_size as fourth_memo_size
 from .couette_kernel import FACE_ROWS, Kernel, geometry
 from .spec import FieldSpec, SteadySpec
 
@@ -41,6 +43,22 @@ class CouettePDE(GranularPDEBase):
 
     def rate_kernel(self):
         return self.kernel.compiled[1], self.kernel.args
+
+    def high_order_kernel(self):
+        """``(rates, args)`` of the fourth-order steady residual (:mod:`.couette_fourth`)."""
+        return compile_fourth(self.scene)[1], self._fourth_args
+
+    @cached_property
+    def _fourth_args(self) -> tuple:
+        r_c, r_f, par, _ = self.kernel.args
+        return r_c, r_f, par, np.zeros(fourth_memo_size(self.scene.cells))
+
+    def fluxes(self, data, faces, walls, order: int = 2):
+        """Face rows, wall values and cell pressure of the second- or fourth-order
+        discretisation (see :class:`.couette_kernel.Kernel`)."""
+        if order == 4:
+            return compile_fourth(self.scene)[0](data, faces, walls, *self._fourth_args)[0]
+        return self.kernel.fluxes(data, faces, walls)
 
     # states --------------------------------------------------------------------------
     def state_from_arrays(self, u, temperature, nu) -> FieldCollection:
@@ -144,12 +162,14 @@ class CouettePDE(GranularPDEBase):
         return float(grid[-1] if ex[-1] < 0 else grid[np.argmin(ex)])
 
     # steady-solver description -------------------------------------------------------
-    def steady_spec(self) -> SteadySpec:
+    def steady_spec(self, order: int = 2) -> SteadySpec:
+        """The unknowns for the steady solver; ``order=4``: those of the fourth-order
+        residual (its stencil, its inventory :func:`.couette_fourth.fill_weights`)."""
         s = self.scene
         v = s.speed_scale
         constraint = None
         if s.fill is not None:
-            w = self.r * self.h / np.sum(self.r * self.h)
+            w = fill_weights(s) if order == 4 else self.r * self.h / np.sum(self.r * self.h)
             constraint = (2, w, s.fill)
         return SteadySpec(
             fields=(
@@ -158,9 +178,10 @@ class CouettePDE(GranularPDEBase):
                 FieldSpec("nu", transform="logit", upper=s.model.nu_max),
             ),
             time_scale=s.gap / v,
-            stencil=1,
+            stencil=3 if order == 4 else 1,
             constraint=constraint,
-            exact_block=(0, self.kernel.compiled[2]) if s.model.has_friction else None,
+            exact_block=(0, self.kernel.compiled[2]) if s.model.has_friction and order == 2
+            else None,
             complements=True,
         )
 

@@ -152,6 +152,37 @@ class Kernel:
         self.compiled[1](data, out, *self.args)
 
 
+def make_wall_shear_rate(muf, mufp, friction: bool):
+    """``rate(k_jj, s, mu, p_f, kh, muf_par)``: the shear rate of a Johnson-Jackson wall,
+    the root of ``tau(rate) + kh rate = k_jj s`` (``kh rate`` is the slip the wall stencil
+    adds to ``s``; ``tau`` includes friction), by Newton safeguarded by bisection."""
+
+    @njit
+    def wall_shear_rate(k_jj, s, mu, p_f, kh, muf_par):
+        guess = k_jj * s / (mu + kh)
+        if not friction or p_f == 0.0:
+            return guess
+        lo, hi = min(0.0, guess), max(0.0, guess)
+        x = 0.5 * (lo + hi)
+        for _ in range(200):  # the function is monotone in the rate
+            mf = muf(p_f, x, muf_par)
+            f = (mu + kh + mf) * x - k_jj * s
+            if f == 0.0:
+                return x
+            if f > 0.0:
+                hi = x
+            else:
+                lo = x
+            if hi - lo <= 1e-15 * max(abs(lo), abs(hi)):
+                break
+            df = mu + kh + mf + x * mufp(p_f, x, muf_par)
+            step = x - f / df
+            x = step if lo <= step <= hi else 0.5 * (lo + hi)
+        return x
+
+    return wall_shear_rate
+
+
 _CACHE: dict[tuple, tuple] = {}
 
 
@@ -175,32 +206,7 @@ def _build(scene: Couette):
     outlet = scene.pressure is not None
     (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = structure(scene)[3]
 
-    @njit
-    def wall_shear_rate(slip, k_jj, s, mu, p_f, h, muf_par):
-        """Solve tau(rate) + k_jj h/2 rate = k_jj s (no slip: rate = 2 s / h)."""
-        if not slip:
-            return 2.0 * s / h
-        kh = 0.5 * k_jj * h
-        guess = k_jj * s / (mu + kh)
-        if not friction or p_f == 0.0:
-            return guess
-        lo, hi = min(0.0, guess), max(0.0, guess)
-        x = 0.5 * (lo + hi)
-        for _ in range(200):  # Newton safeguarded by bisection on a monotone function
-            mf = muf(p_f, x, muf_par)
-            f = (mu + kh + mf) * x - k_jj * s
-            if f == 0.0:
-                return x
-            if f > 0.0:
-                hi = x
-            else:
-                lo = x
-            if hi - lo <= 1e-15 * max(abs(lo), abs(hi)):
-                break
-            df = mu + kh + mf + x * mufp(p_f, x, muf_par)
-            step = x - f / df
-            x = step if lo <= step <= hi else 0.5 * (lo + hi)
-        return x
+    wall_shear_rate = make_wall_shear_rate(muf, mufp, friction)
 
     @njit
     def coefficient_tables(nu, gap, memo):
@@ -286,7 +292,8 @@ def _build(scene: Couette):
             tw = tv if fix else _log_extrapolate(T[i0], T[i1])
             mu = rho * d * math.sqrt(tw) * c[2]
             k_jj = _JJ * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
-            rate = wall_shear_rate(slip, k_jj, s, mu, c[5], h, muf_par)
+            rate = wall_shear_rate(k_jj, s, mu, c[5], 0.5 * k_jj * h, muf_par) if slip \
+                else 2.0 * s / h
             u_slip = abs(s - 0.5 * h * rate) if slip else 0.0
             tau_f = muf(c[5], rate, muf_par) * rate
             G[k] = r_f[k] ** 2 * (mu * rate + tau_f)

@@ -70,7 +70,7 @@ def homotopy(make_pde: Callable[[float], object], start: float, target: float, *
     else:
         n = int(np.ceil(np.log(start / target) / np.log(factor)))
         path = list(np.geomspace(start, target, n + 1))
-    return _combined([res for _, res in sweep(make_pde, path, initial=initial, **options)])
+    return combined([res for _, res in sweep(make_pde, path, initial=initial, **options)])
 
 
 def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
@@ -106,17 +106,17 @@ def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
     for n in levels[1:]:
         pde = make_pde(n)
         coarse = stages[-1].problem.pde.grid.axes_coords[0]
-        guess = _interpolate(stages[-1].unknowns, coarse, pde.grid.axes_coords[0])
+        guess = interpolate(stages[-1].unknowns, coarse, pde.grid.axes_coords[0])
         try:
             stages.append(solve_steady(pde, unknowns=guess, **{"dtau": WARM_DTAU, **options}))
         except SteadyStateError:
             stages.append(cold(n))
-    result = _combined(stages)
+    result = combined(stages)
     result.levels = stages[:-1]
     return result
 
 
-def _interpolate(y: np.ndarray, coarse: np.ndarray, fine: np.ndarray) -> np.ndarray:
+def interpolate(y: np.ndarray, coarse: np.ndarray, fine: np.ndarray) -> np.ndarray:
     """Rows of ``y`` on the points ``coarse``, linear on ``fine`` (extrapolated at the ends)."""
     out = np.empty((y.shape[0], fine.size))
     for k, row in enumerate(y):
@@ -127,7 +127,7 @@ def _interpolate(y: np.ndarray, coarse: np.ndarray, fine: np.ndarray) -> np.ndar
     return out
 
 
-def _combined(stages: list[SteadyResult]) -> SteadyResult:
+def combined(stages: list[SteadyResult]) -> SteadyResult:
     """The last stage's solution with the work of all stages."""
     final = stages[-1]
     return SteadyResult(

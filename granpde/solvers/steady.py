@@ -64,9 +64,16 @@ class SteadyResult:
         return self._state
 
 
-def _kernels(pde, state) -> tuple:
+#: orders of the steady residual: the PDE's rates, or its high-order steady residual
+ORDERS = (2, 4)
+
+
+def _kernels(pde, state, order: int) -> tuple:
     """``(rates, args)``: the compiled rate function (:data:`._compiled.RATES`) and its
     four array arguments, for a granpde PDE or any py-pde PDE."""
+    if order == 4:
+        func, args = pde.high_order_kernel()
+        return _compiled.rates_cfunc(func), args
     if hasattr(pde, "rate_kernel"):
         func, args = pde.rate_kernel()
         return _compiled.rates_cfunc(func), args
@@ -81,9 +88,16 @@ _KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compil
 class SteadyProblem:
     """The residual R(y) (rates of the unknowns times the time scale) of a PDE."""
 
-    def __init__(self, pde, state=None, spec: SteadySpec | None = None):
+    def __init__(self, pde, state=None, spec: SteadySpec | None = None, order: int = 2):
         """``state`` (a template of the unknowns' layout) may be omitted for granpde's
-        own PDEs, which build states with ``state_from_arrays``."""
+        own PDEs, which build states with ``state_from_arrays``. ``order=4`` solves the
+        PDE's fourth-order steady residual (``high_order_kernel()``) instead of its rates."""
+        if order not in ORDERS:
+            msg = f"order must be one of {ORDERS}, got {order!r}"
+            raise ValueError(msg)
+        if order == 4 and not hasattr(pde, "high_order_kernel"):
+            msg = f"order=4 needs a PDE with a high_order_kernel(); {type(pde).__name__} has none"
+            raise ValueError(msg)
         if state is None and not hasattr(pde, "state_from_arrays"):
             msg = "the steady solver needs a state of this PDE"
             raise ValueError(msg)
@@ -93,11 +107,12 @@ class SteadyProblem:
             msg = "the steady solver handles scalar fields or collections of them on 1-D grids"
             raise ValueError(msg)
         self.pde = pde
-        self.spec = spec or (pde.steady_spec() if hasattr(pde, "steady_spec")
-                             else SteadySpec.default(state))
+        self.residual_order = order
+        self.spec = spec or (pde.steady_spec(order=order) if order == 4 else pde.steady_spec()
+                             if hasattr(pde, "steady_spec") else SteadySpec.default(state))
         self.labels = [f.name for f in self.spec.fields]
         self.transforms = Transforms(self.spec)
-        self.rates, self.args = _kernels(pde, state)
+        self.rates, self.args = _kernels(pde, state, order)
         self.exact_field, self.block = -1, _compiled.no_block
         if self.spec.exact_block is not None:
             self.exact_field = self.spec.exact_block[0]
@@ -187,6 +202,7 @@ def solve_steady(
     spec: SteadySpec | None = None,
     floor_tol: float = 1e-6,
     unknowns: np.ndarray | None = None,
+    order: int = 2,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -207,6 +223,9 @@ def solve_steady(
         unknowns: start from these transformed unknowns (``SteadyResult.unknowns``
             of an earlier solve, shape (fields, cells)) instead of ``state``;
             they keep packing gaps that the field values round away.
+        order: 2, the PDE's own rates; 4, its fourth-order steady residual
+            (``pde.high_order_kernel()``; best started from a second-order
+            solution, as :func:`~granpde.analysis.couette.solve_couette` does).
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
@@ -214,7 +233,7 @@ def solve_steady(
     """
     if state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
-    prob = SteadyProblem(pde, state, spec)
+    prob = SteadyProblem(pde, state, spec, order)
     if unknowns is None:
         prob.transforms.check_domain(state.data.reshape(prob.shape), prob.labels)
         y = prob.transforms.to_y(np.asarray(state.data, dtype=float).reshape(prob.shape))

@@ -21,7 +21,8 @@ def tiny_config() -> wp.Config:
         repeats=1, big_repeats=1, cold={}, steppers={"granpde-implicit": (16,)},
         stepper_families=("ktgf",), pypde_families=(), cap=5.0, bvp_tols=(1e-3,),
         bvp_max_nodes=2000, bvp_families=("ktgf",), exact=("dense_limit",),
-        exact_sizes=(32, 64), sweep_cells=32)
+        exact_sizes=(32, 64), fourth_sizes=(32, 64), fourth_ref_sizes=(32, 64, 128),
+        sweep_cells=32)
 
 
 @pytest.fixture(scope="module")
@@ -34,9 +35,21 @@ def test_report_contents(report):
     methods = {p["method"] for p in fam["points"]}
     assert {"granpde steady (warm)", "granpde steady + Richardson",
             "granpde-implicit to steady", "solve_bvp (first guess)",
-            "solve_bvp (guess: granpde N=32)"} <= methods
-    assert np.isfinite(fam["reference"]["value"])
-    assert 1.0 < fam["reference"]["order"] < 3.0
+            "solve_bvp (guess: granpde N=32)", wp.FOURTH} <= methods
+    ref = fam["reference"]
+    assert ref["discretisation_order"] == 4  # the reference of a kinetic model
+    assert 3.0 < ref["order"] < 5.0
+    assert 1.0 < ref["second_order"]["order"] < 3.0
+    assert abs(ref["second_order"]["value"] / ref["value"] - 1.0) < 1e-4
+    fourth = sorted((p["extra"]["cells"], p["error"]) for p in fam["points"]
+                    if p["method"] == wp.FOURTH)
+    steady = dict((p["extra"]["cells"], p["error"]) for p in fam["points"]
+                  if p["method"] == "granpde steady (warm)")
+    assert fourth[1][1] < fourth[0][1] / 8
+    assert fourth[1][1] < steady[64] / 100  # far more accurate on the same grid
+    summary = fam["summary"]
+    assert summary["fourth_64_error"] == fourth[1][1]
+    assert {"best_bvp", "best_bvp_seeded", "best_pypde", "best_implicit"} <= set(summary)
     for p in fam["points"]:
         assert p["seconds"] > 0
         if p["ok"]:
@@ -60,7 +73,8 @@ def test_write_outputs(report, tmp_path):
     md = paths["md"].read_text()
     assert "| family | steady N=256 warm [s]" in md
     assert "granpde steady (warm)" in md
-    assert "solve_bvp" in md
+    assert "solve_bvp seeded by granpde N=32" in md
+    assert "Second-order check: Reference tau_i" in md
 
 
 def test_speedups_pick_the_cheapest_granpde_grid_as_accurate():
