@@ -42,9 +42,7 @@ from numba import njit
 from scipy.integrate import solve_bvp
 
 from ..pdes.couette import CouettePDE
-from ..scenes.couette import Couette
-
-_JJ = math.pi * math.sqrt(3.0)
+from ..scenes.couette import JJ_FACTOR, Couette
 
 
 @njit(cache=True)
@@ -225,7 +223,7 @@ class CouetteBVP:
         nu, g0 = c[0, 0], c[5, 0]
         slip = u - u_w if side == "inner" else u_w - u  # signed, as the kernel's s
         nu_max = s.model.nu_max
-        k_jj = _JJ * wall.specularity * s.density * nu * g0 * math.sqrt(temp) / (6.0 * nu_max)
+        k_jj = JJ_FACTOR * wall.specularity * s.density * nu * g0 * math.sqrt(temp) / (6.0 * nu_max)
         if wall.slips:
             mom = (g / r_w**2 - k_jj * slip) / (self.G0 / s.r_inner**2)
         else:
@@ -235,8 +233,8 @@ class CouetteBVP:
         elif wall.temperature == "fixed":
             energy = math.log(temp / wall.value)
         else:
-            loss = _JJ * (1.0 - wall.wall_restitution**2) * s.density * nu * g0 * temp**1.5 / (
-                4.0 * nu_max)
+            loss = JJ_FACTOR * (1.0 - wall.wall_restitution**2) * s.density * nu * g0 * (
+                temp**1.5 / (4.0 * nu_max))
             q_in = (k_jj * slip**2 if wall.slips else 0.0) - loss
             sgn = -1.0 if side == "inner" else 1.0
             energy = (q - sgn * r_w * q_in) / self.Q0

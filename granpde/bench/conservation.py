@@ -67,12 +67,11 @@ amount the residual itself explains, from the kernel's rates).
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
-_JJ = math.pi * math.sqrt(3.0)
+from ..scenes.couette import JJ_FACTOR
 
 
 @dataclass(frozen=True)
@@ -177,7 +176,7 @@ def energy_terms(sol) -> dict[str, float]:
             slip_work += r_w * tau_w * w["slip_speed"]
         if wall.temperature == "johnson_jackson":
             g0 = float(m.coefficients(np.array([w["nu"]]))["g0"][0])
-            loss = _JJ * (1.0 - wall.wall_restitution**2) * rho * w["nu"] * g0 * w[
+            loss = JJ_FACTOR * (1.0 - wall.wall_restitution**2) * rho * w["nu"] * g0 * w[
                 "temperature"] ** 1.5 / (4.0 * nu_max)
             wall_dissipation += r_w * loss
         else:

@@ -16,13 +16,12 @@ from pde import FieldCollection, PolarSymGrid, ScalarField
 from scipy.optimize import brentq
 
 from .._pypde import GranularPDEBase
-from ..scenes.couette import Couette, Wall
+from ..scenes.couette import JJ_FACTOR, Couette, Wall
 from .couette_fourth import compile_fourth, fill_weights
 from .couette_fourth import memo_size as fourth_memo_size
 from .couette_kernel import FACE_ROWS, Kernel, geometry
 from .spec import FieldSpec, SteadySpec
 
-_JJ = math.pi * math.sqrt(3.0)
 FIELDS = ("u_theta", "temperature", "nu")
 
 
@@ -239,7 +238,7 @@ class CouettePDE(GranularPDEBase):
             tw = wall.value if wall.temperature == "fixed" else temp[i0] ** 1.5 / temp[i1] ** 0.5
             cw = {key: float(v) for key, v in m.coefficients(nw).items()}
             mu_w = rho * d * math.sqrt(tw) * cw["F_mu"]
-            k_jj = _JJ * wall.specularity * rho * nw * cw["g0"] * math.sqrt(tw) / (6 * nu_max)
+            k_jj = JJ_FACTOR * wall.specularity * rho * nw * cw["g0"] * math.sqrt(tw) / (6 * nu_max)
             wrate = self._wall_shear_rate(wall, k_jj, slip_arg, mu_w, cw["p_f"])
             u_slip = abs(slip_arg - 0.5 * h * wrate) if wall.slips else 0.0
             tau_f = float(self._frictional_stress(np.array([cw["p_f"]]), np.array([wrate]))[0])
@@ -251,8 +250,8 @@ class CouettePDE(GranularPDEBase):
                 kappa = rho * d * math.sqrt(tw) * cw["F_kappa"]
                 faces["heat_flux"][k] = -sgn * rf[k] * kappa * 2.0 * (temp[i0] - tw) / h
             elif wall.temperature == "johnson_jackson":
-                loss = _JJ * (1 - wall.wall_restitution**2) * rho * nw * cw["g0"] * tw**1.5 / (
-                    4 * nu_max)
+                loss = JJ_FACTOR * (1 - wall.wall_restitution**2) * rho * nw * cw["g0"] * (
+                    tw**1.5 / (4 * nu_max))
                 faces["heat_flux"][k] = sgn * rf[k] * (k_jj * u_slip**2 - loss)
             walls[side] = {"slip_speed": u_slip, "temperature": tw, "nu": nw}
         if s.pressure is not None:

@@ -1,4 +1,4 @@
-r"""Fourth-order steady residual of the Couette cell, the target of deferred correction.
+r"""Fourth-order steady residual of the Couette cell.
 
 The unknowns of :mod:`.couette_kernel` are read as point values at the cell
 centres, and each wall is one more point: its prescribed value (no-slip
@@ -14,9 +14,13 @@ in is :math:`h\sum_i \bar S_i`, and the inventory is the same fourth-order
 quadrature, :func:`fill_weights`).
 
 The functions have the signature and outputs of the second-order kernel
-(``fluxes(data, faces, walls, r_c, r_f, par, memo)`` and ``rates``), so the
-steady solver's Newton steps, which use the second-order Jacobian, drive this
-residual to zero (:func:`granpde.solvers.defect.defect_correction`).
+(``fluxes(data, faces, walls, r_c, r_f, par, memo)`` and ``rates``, with a memo
+of its own), so the steady solver takes ``rates`` as it takes the PDE's
+(``solve_steady(..., order=4)``): Newton with its coloured finite-difference
+Jacobian, three cells wide, from the second-order solution (a deferred
+correction with the second-order Jacobian converges at only ~0.8 per sweep:
+the wall closures of the two orders differ too much). Its steady state is
+all it is for; the PDE's time evolution stays second order.
 """
 
 from __future__ import annotations
@@ -26,18 +30,14 @@ import math
 import numpy as np
 from numba import njit
 
-from ..scenes.couette import Couette
+from ..scenes.couette import JJ_FACTOR, Couette
 from .couette_kernel import (
-    _JJ,
-    _no_friction,
-    _no_friction_prime,
     make_wall_shear_rate,
+    no_friction,
+    no_friction_prime,
     packing_gaps,
     structure,
 )
-
-#: fewest cells the stencils need
-MIN_CELLS = 8
 
 
 def lagrange_weights(points, x0: float, derivative: int) -> np.ndarray:
@@ -178,10 +178,8 @@ _CACHE: dict[tuple, tuple] = {}
 
 
 def compile_fourth(scene: Couette) -> tuple:
-    """``(fluxes, rates)`` of the fourth-order residual (shared by scenes of one structure)."""
-    if scene.cells < MIN_CELLS:
-        msg = f"cells must be >= {MIN_CELLS} for the fourth-order residual, got {scene.cells}"
-        raise ValueError(msg)
+    """``(fluxes, rates)`` of the fourth-order residual (shared by scenes of one structure;
+    the stencils need the 8 cells every scene has)."""
     key = structure(scene)
     if key not in _CACHE:
         _CACHE[key] = _build(scene)
@@ -197,7 +195,7 @@ def _build(scene: Couette):
         ch = model["frictional_viscosity"]
         muf, mufp = ch.closure.func, ch.closure.deriv
     else:
-        muf, mufp = _no_friction, _no_friction_prime
+        muf, mufp = no_friction, no_friction_prime
     outlet = scene.pressure is not None
     (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = structure(scene)[3]
     wall_shear_rate = make_wall_shear_rate(muf, mufp, friction)
@@ -274,7 +272,7 @@ def _build(scene: Couette):
             om[e] = u_wall / r_f[k]
             walls[4 * side] = 0.0
             if slip:
-                k_jj = _JJ * (par[9] if side == 0 else par[12]) * rho * tab[n + 1 + k, 0] * c[
+                k_jj = JJ_FACTOR * (par[9] if side == 0 else par[12]) * rho * tab[n + 1 + k, 0] * c[
                     0] * math.sqrt(tw) / (6.0 * nu_max)
                 a0 = sgn * D_WALL[0]  # rate = r (a0 om_w + rest) / h, a0 < 0 inner, > 0 outer
                 rest = 0.0
@@ -315,9 +313,9 @@ def _build(scene: Couette):
             elif jjt:
                 spec, loss = (par[9], par[10]) if side == 0 else (par[12], par[13])
                 slip = slip_i if side == 0 else slip_o
-                k_jj = _JJ * spec * rho * nf * c[0] * math.sqrt(tf) / (6.0 * nu_max)
+                k_jj = JJ_FACTOR * spec * rho * nf * c[0] * math.sqrt(tf) / (6.0 * nu_max)
                 u_slip = walls[4 * side]
-                q_in = (k_jj * u_slip * u_slip if slip else 0.0) - _JJ * loss * rho * nf * c[
+                q_in = (k_jj * u_slip * u_slip if slip else 0.0) - JJ_FACTOR * loss * rho * nf * c[
                     0] * tf**1.5 / (4.0 * nu_max)
                 Q[k] = (-1.0 if side == 0 else 1.0) * r_f[k] * q_in
             else:

@@ -33,21 +33,19 @@ import math
 import numpy as np
 from numba import njit
 
-from ..scenes.couette import Couette
-
-_JJ = math.pi * math.sqrt(3.0)
+from ..scenes.couette import JJ_FACTOR, Couette
 
 #: rows of the face array filled by the kernel
 FACE_ROWS = ("torque", "heating", "heat_flux", "solids_flux", "shear_rate", "friction_work")
 
 
 @njit(cache=True)
-def _no_friction(p_f, rate, par):
+def no_friction(p_f, rate, par):
     return 0.0
 
 
 @njit(cache=True)
-def _no_friction_prime(p_f, rate, par):
+def no_friction_prime(p_f, rate, par):
     return 0.0
 
 
@@ -202,7 +200,7 @@ def _build(scene: Couette):
         ch = model["frictional_viscosity"]
         muf, mufp = ch.closure.func, ch.closure.deriv
     else:
-        muf, mufp = _no_friction, _no_friction_prime
+        muf, mufp = no_friction, no_friction_prime
     outlet = scene.pressure is not None
     (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = structure(scene)[3]
 
@@ -291,7 +289,7 @@ def _build(scene: Couette):
             nw, gw, c = row[0], row[1], row[2:]
             tw = tv if fix else _log_extrapolate(T[i0], T[i1])
             mu = rho * d * math.sqrt(tw) * c[2]
-            k_jj = _JJ * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
+            k_jj = JJ_FACTOR * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
             rate = wall_shear_rate(k_jj, s, mu, c[5], 0.5 * k_jj * h, muf_par) if slip \
                 else 2.0 * s / h
             u_slip = abs(s - 0.5 * h * rate) if slip else 0.0
@@ -304,7 +302,7 @@ def _build(scene: Couette):
                 kappa = rho * d * math.sqrt(tv) * c[3]
                 Q[k] = r_f[k] * kappa * 2.0 * (T[i0] - tv) / h * (-sgn)
             elif jjt:
-                q_in = k_jj * u_slip * u_slip - _JJ * loss * rho * nw * c[0] * tw**1.5 / (
+                q_in = k_jj * u_slip * u_slip - JJ_FACTOR * loss * rho * nw * c[0] * tw**1.5 / (
                     4.0 * nu_max
                 )
                 Q[k] = sgn * r_f[k] * q_in
@@ -357,7 +355,7 @@ def _build(scene: Couette):
             slope = stress_slope(rho * d * math.sqrt(tw) * c[2], c[5], rate, muf_par)
             ds_du = r_f[k] / r_c[i0] * (1.0 if side == 0 else -1.0)
             if slip:
-                k_jj = _JJ * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
+                k_jj = JJ_FACTOR * spec * rho * nw * c[0] * math.sqrt(tw) / (6.0 * nu_max)
                 drate = k_jj * ds_du / (slope + 0.5 * k_jj * h)
             else:
                 drate = 2.0 * ds_du / h
