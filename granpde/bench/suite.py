@@ -107,6 +107,36 @@ def run_case(case: Case, *, cells: int | None = None, refinements: int = 3,
     return out
 
 
+def run_fourth(case: Case, *, cells: int | None = None, refinements: int = 3,
+               **options) -> dict:
+    """The fourth-order discretisation (``solve_couette(..., order=4)``) on the grids of
+    :func:`run_case`: status, tau_i, observed order, torque spread and range check (kinetic
+    models without friction; ``{"status": "n/a"}`` otherwise)."""
+    scene = case.scene(cells or case.cells)
+    if case.transient or scene.model.family == "mu_i" or scene.model.has_friction:
+        return {"status": "n/a"}
+    options = {**SOLVER_OPTIONS, **options}
+    out = {"status": "converged", "cells": [], "tau_inner": [], "torque": 0.0,
+           "physical": True, "message": ""}
+    for k in range(refinements):
+        n = (cells or case.cells) * 2**k
+        out["cells"].append(n)
+        try:
+            sol = solve_couette(case.scene(n), order=4, **options)
+        except SteadyStateError as err:
+            out.update(status="stopped", message=f"{n} cells: {err}")
+            return out
+        torque = sol.faces["torque"]
+        out["tau_inner"].append(sol.shear_stress_inner)
+        out["torque"] = max(out["torque"], float(np.ptp(torque) / abs(torque[0])))
+        out["physical"] = out["physical"] and all(conservation.physical(sol).values())
+    out["order"] = observed_order(out["tau_inner"])
+    if case.tau_exact is not None:
+        tau = case.tau_exact()
+        out["exact_error"] = [abs(t / tau - 1.0) for t in out["tau_inner"]]
+    return out
+
+
 def spin_up_state(pde):
     """Material at rest (u = 0), cold (T = 1e-6 V^2) and uniform at the fill."""
     s = pde.scene

@@ -134,3 +134,13 @@ def test_spin_up_reaches_the_steady_state():
     assert r.extra["temperature_vs_steady"] < 1e-5
     # the implicit stepper conserves the solids inventory to round-off
     assert r.balances[0]["inventory"] < 1e-13
+
+
+def test_fourth_order_on_a_hard_case_and_not_on_friction():
+    r = suite.run_fourth(cases.get("inelastic"))  # T falls 4 decades across the gap
+    assert r["status"] == "converged", r["message"]
+    assert 3.5 < r["order"] < 4.5
+    assert r["physical"]
+    assert r["torque"] < 1e-9
+    friction = next(c for c in cases.CASES.values() if c.family == "ktgf_friction")
+    assert suite.run_fourth(friction) == {"status": "n/a"}
