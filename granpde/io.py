@@ -80,7 +80,7 @@ def simple_shear_from_dict(data: dict) -> SimpleShear:
 
 
 WALL_KEYS = {"slip", "temperature", "specularity", "wall_restitution", "value"}
-NUMERICS_KEYS = {"cells", "radial_mobility", "tol", "max_iter"}
+NUMERICS_KEYS = {"cells", "radial_mobility", "tol", "max_iter", "order"}
 
 
 def couette_from_dict(data: dict) -> tuple[Couette, dict]:
@@ -116,7 +116,7 @@ def couette_from_dict(data: dict) -> tuple[Couette, dict]:
         cells=numerics.get("cells", 128),
         radial_mobility=numerics.get("radial_mobility", 1.0),
     )
-    options = {k: numerics[k] for k in ("tol", "max_iter") if k in numerics}
+    options = {k: numerics[k] for k in ("tol", "max_iter", "order") if k in numerics}
     return scene, options
 
 
