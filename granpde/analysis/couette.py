@@ -43,21 +43,21 @@ class CouetteSolution:
 
     @property
     def u_theta(self) -> np.ndarray:
-        return self.state.data[0]
+        return self.result.data[0]
 
     @property
     def temperature(self) -> np.ndarray:
-        return self.state.data[1]
+        return self.result.data[1]
 
     @property
     def nu(self) -> np.ndarray:
-        return self.state.data[2]
+        return self.result.data[2]
 
     @cached_property
     def _fluxes(self):
         faces = np.empty((len(FACE_ROWS), self.scene.cells + 1))
         walls = np.empty(8)
-        pressure = self.pde.fluxes(np.ascontiguousarray(self.state.data), faces, walls,
+        pressure = self.pde.fluxes(np.ascontiguousarray(self.result.data), faces, walls,
                                    self.order)
         return dict(zip(FACE_ROWS, faces, strict=True)), walls, pressure
 

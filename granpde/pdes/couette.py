@@ -68,6 +68,10 @@ class CouettePDE(GranularPDEBase):
         return FieldCollection(fields)
 
     def initial_state(self, guess: str = "uniform") -> FieldCollection:
+        """The first guess :meth:`initial_data` as a state."""
+        return self.state_from_arrays(*self.initial_data(guess))
+
+    def initial_data(self, guess: str = "uniform") -> np.ndarray:
         """A first guess for the steady solver.
 
         ``"uniform"``: Newtonian velocity profile with the homogeneous-shear
@@ -87,18 +91,18 @@ class CouettePDE(GranularPDEBase):
         nu = s.fill if s.fill is not None else self._fraction_at_pressure(s.pressure, rate)
         temp = self._shear_temperature(nu, rate)
         if guess == "uniform" or s.model.restitution >= 1.0:
-            return self.state_from_arrays(u, np.full_like(u, temp), np.full_like(u, nu))
+            return np.array([u, np.full_like(u, temp), np.full_like(u, nu)])
         if guess != "band":
             msg = f"unknown initial guess {guess!r}; known: uniform, band"
             raise ValueError(msg)
-        return self._band_state(nu)
+        return self._band_data(nu)
 
     def band_length(self, nu: float) -> float:
         """Dense-limit decay length of sqrt(T), d sqrt(2 F_kappa/F_gamma) [m]."""
         c = self.scene.model.coefficients(min(nu, 0.999 * self.scene.model.nu_max))
         return float(self.scene.diameter * np.sqrt(2.0 * c["F_kappa"] / c["F_gamma"]))
 
-    def _band_state(self, nu_mean: float) -> FieldCollection:
+    def _band_data(self, nu_mean: float) -> np.ndarray:
         s = self.scene
         y = self.r - s.r_inner
         ell = self.band_length(nu_mean)
@@ -118,7 +122,7 @@ class CouettePDE(GranularPDEBase):
                 lo, hi = (mid, hi) if w @ nu < s.fill else (lo, mid)
                 if hi / lo < 1.0 + 1e-10:
                     break
-        return self.state_from_arrays(u, temp, nu)
+        return np.array([u, temp, nu])
 
     def _fraction_profile(self, temp: np.ndarray, pressure: float) -> np.ndarray:
         """nu(r) with p(nu, T(r)) = pressure, by bisection (p increases with nu)."""

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -62,6 +63,14 @@ class SteadyResult:
         if self._state is None:
             self._state = self.problem.state_from_y(self.unknowns)
         return self._state
+
+    @cached_property
+    def data(self) -> np.ndarray:
+        """The steady state's data (the state's ``data``), without building the state."""
+        if self._state is not None or self.unknowns is None:
+            return np.asarray(self.state.data)
+        x = self.problem.transforms.to_x(self.unknowns)[0]
+        return x if self.problem.template is None else x.reshape(self.problem.template.data.shape)
 
 
 #: orders of the steady residual: the PDE's rates, or its high-order steady residual
@@ -191,6 +200,15 @@ class SteadyProblem:
         return out
 
 
+def _initial_unknowns(pde, spec, order) -> np.ndarray:
+    """The solver's unknowns at ``pde.initial_data()`` (a granpde PDE's first guess)."""
+    spec = spec or pde.steady_spec(order=order)
+    data = np.asarray(pde.initial_data(), dtype=float)
+    transforms = Transforms(spec)
+    transforms.check_domain(data, [f.name for f in spec.fields])
+    return transforms.to_y(data)
+
+
 def solve_steady(
     pde,
     state=None,
@@ -231,6 +249,8 @@ def solve_steady(
         SteadyStateError: if it does not converge (with the residual history
             and the field and cell of the largest residual).
     """
+    if unknowns is None and state is None and hasattr(pde, "initial_data"):
+        unknowns = _initial_unknowns(pde, spec, order)  # no state object on the way
     if state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec, order)
