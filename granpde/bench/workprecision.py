@@ -68,6 +68,7 @@ FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 SWEEP_FACTOR = 1.05
 ONE_GRID = "granpde steady, one grid (no sequencing)"
 FOURTH = "granpde steady, 4th order"
+FOURTH_R = "granpde steady, 4th order + Richardson"
 
 
 @dataclass(frozen=True)
@@ -165,12 +166,13 @@ def _steady_point(scene_of, n: int, repeats: int, solve_options=None,
                         "solver_seconds": sol.result.seconds})
 
 
-def _richardson_point(scene_of, n: int, repeats: int) -> Point:
-    """One grid-sequenced solve on ``n`` cells, extrapolated from its last grids."""
-    method = "granpde steady + Richardson"
+def _richardson_point(scene_of, n: int, repeats: int, order: int = 2) -> Point:
+    """One grid-sequenced solve on ``n`` cells, extrapolated from its last grids (at
+    ``order`` 4: the fourth-order solves there, included in the time)."""
+    method = FOURTH_R if order == 4 else "granpde steady + Richardson"
     try:
-        med, times, ext = machine.timed(lambda: solve_couette(scene_of(n)).extrapolated(),
-                                        repeats)
+        med, times, ext = machine.timed(
+            lambda: solve_couette(scene_of(n), order=order).extrapolated(), repeats)
     except (SteadyStateError, ValueError) as err:
         return Point(method, f"N={n}", float("nan"), ok=False, status=f"{err}")
     grids = "+".join(str(c) for c in ext["cells"])
@@ -313,6 +315,8 @@ def _fourth_points(scene_of, cfg: Config, sizes=None) -> list[Point]:
         if n not in cfg.fourth_sizes:
             reps = 1
         out.append(_steady_point(scene_of, n, reps, {"order": 4}, FOURTH))
+    out += [_richardson_point(scene_of, n, cfg.repeats, order=4) for n in cfg.fourth_sizes
+            if 4 * COARSEST <= n <= 512]
     return out
 
 
@@ -360,7 +364,7 @@ def sweep_step(family: str, cells: int, repeats: int) -> dict:
 
 
 GRANPDE = ("granpde steady (warm)", FOURTH)
-GRANPDE_R = (*GRANPDE, "granpde steady + Richardson")
+GRANPDE_R = (*GRANPDE, "granpde steady + Richardson", FOURTH_R)
 #: summary keys and method prefixes of the competitors
 COMPETITORS = (("pypde", "py-pde"), ("bvp", "solve_bvp (first guess)"),
                ("bvp_seeded", "solve_bvp (guess"), ("implicit", "granpde-implicit"))
@@ -424,9 +428,10 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
     if _has_fourth(scene_of):
         log(f"[{family}] fourth order")
         fourth = _fourth_points(scene_of, cfg)
-        by_n4 = {p.extra.get("cells"): p for p in fourth if p.ok}
+        by_n4 = {p.extra.get("cells"): p for p in fourth if p.ok and p.method == FOURTH}
         fourth_ref = _reference(by_n4, cfg.fourth_ref_sizes, 4)
-        fourth = [p for p in fourth if not p.ok or p.extra["cells"] in cfg.fourth_sizes]
+        fourth = [p for p in fourth if not p.ok or p.method == FOURTH_R
+                  or p.extra["cells"] in cfg.fourth_sizes]
     reference = dict(fourth_ref or second)
     reference["second_order"] = second
     points = [p for p in warm if p.ok and p.extra["cells"] in cfg.sizes] + \
@@ -454,7 +459,8 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
     rows = speedups(points)
     rows_r = speedups(points, GRANPDE_R)
     p256 = by_n.get(256)
-    p64 = next((p for p in fourth if p.ok and p.extra["cells"] == 64), None)
+    p64 = next((p for p in fourth if p.ok and p.method == FOURTH and p.extra["cells"] == 64),
+               None)
     summary = {
         "steady_256_seconds": p256.seconds if p256 else None,
         "steady_256_error": p256.error if p256 else None,
@@ -534,6 +540,7 @@ _MARKERS = {
     "granpde steady (warm)": ("o", "C0"),
     "granpde steady + Richardson": ("P", "C9"),
     FOURTH: ("p", "k"),
+    FOURTH_R: ("8", "k"),
     ONE_GRID: ("h", "C8"),
     "granpde steady (cold process)": ("s", "C1"),
     "granpde steady (cold process, empty numba cache)": ("X", "C1"),

@@ -21,7 +21,7 @@ def tiny_config() -> wp.Config:
         repeats=1, big_repeats=1, cold={}, steppers={"granpde-implicit": (16,)},
         stepper_families=("ktgf",), pypde_families=(), cap=5.0, bvp_tols=(1e-3,),
         bvp_max_nodes=2000, bvp_families=("ktgf",), exact=("dense_limit",),
-        exact_sizes=(32, 64), fourth_sizes=(32, 64), fourth_ref_sizes=(32, 64, 128),
+        exact_sizes=(32, 64), fourth_sizes=(32, 64, 128), fourth_ref_sizes=(32, 64, 128),
         sweep_cells=32)
 
 
@@ -49,6 +49,9 @@ def test_report_contents(report):
     assert fourth[1][1] < steady[64] / 100  # far more accurate on the same grid
     summary = fam["summary"]
     assert summary["fourth_64_error"] == fourth[1][1]
+    (ext,) = [p for p in fam["points"] if p["method"] == wp.FOURTH_R]
+    assert ext["setting"] == "N=32+64+128"
+    assert 3.0 < ext["extra"]["order"] < 5.0
     assert {"best_bvp", "best_bvp_seeded", "best_pypde", "best_implicit"} <= set(summary)
     for p in fam["points"]:
         assert p["seconds"] > 0
