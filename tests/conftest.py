@@ -1,6 +1,8 @@
-"""Shared test configuration: hypothesis profile, slow marker, plotting backend."""
+"""Shared test configuration: hypothesis profile, slow marker, plotting backend, and one
+background worker for the checks that run in their own processes."""
 
 import os
+from concurrent.futures import ThreadPoolExecutor
 
 import matplotlib
 import numpy as np
@@ -32,6 +34,27 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip_slow)
+
+
+#: one worker: the gallery scripts and notebooks (separate processes, each compiling its own
+#: kernels) run on one core while pytest runs the in-process tests on the other
+BACKGROUND = ThreadPoolExecutor(max_workers=1)
+
+
+def pytest_collection_finish(session):
+    """Start the subprocess checks of every collected module that has them
+    (``start_background(executor, config)``: submit the jobs, keep the futures)."""
+    started = set()
+    for item in session.items:
+        module = getattr(item, "module", None)
+        start = getattr(module, "start_background", None)
+        if start is not None and module not in started:
+            started.add(module)
+            start(BACKGROUND, session.config)
+
+
+def pytest_unconfigure(config):
+    BACKGROUND.shutdown(wait=True, cancel_futures=True)
 
 
 @pytest.fixture(autouse=True)

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import ast
 import os
+import shutil
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -17,7 +18,6 @@ SCRIPTS = sorted(GALLERY.glob("*.py"))
 SECTIONS = ("# %% Parameters", "# %% Scene", "# %% Model", "# %% Solve", "# %% Analysis")
 FIELDS = ("Context:", "Equations:", "Expected runtime:", "Reference:")
 TIMEOUT = 120  # s per script (each is written to take under a minute on 2 cores)
-WORKERS = 2  # the scripts are independent processes: two at a time on the 2-core CI
 
 
 def test_gallery_has_scripts():
@@ -53,29 +53,33 @@ def test_readme_lists_every_script():
         assert f"`{script.name}`" in readme, script.name
 
 
-@pytest.fixture(scope="module")
-def gallery_runs(tmp_path_factory) -> dict:
-    """Every script run as a user would (``python script.py`` in an empty folder, output
-    into ``GRANPDE_GALLERY_OUT``), two at a time: script -> (folder, process or the
-    output a timeout left)."""
+_RUNS: dict = {}  # script -> future of (folder, process or the output a timeout left)
 
-    def run(script):
-        root = tmp_path_factory.mktemp(script.stem)
-        env = {**os.environ, "MPLBACKEND": "Agg", "GRANPDE_GALLERY_OUT": str(root / "output")}
-        try:
-            return root, subprocess.run([sys.executable, str(script)], cwd=root, env=env,
-                                        capture_output=True, text=True, timeout=TIMEOUT,
-                                        check=False)
-        except subprocess.TimeoutExpired as err:
-            return root, err.stdout.decode() if isinstance(err.stdout, bytes) else err.stdout or ""
 
-    with ThreadPoolExecutor(WORKERS) as pool:
-        return dict(zip(SCRIPTS, pool.map(run, SCRIPTS), strict=True))
+def _run(script: Path, root: Path):
+    """``script`` run as a user would: ``python script.py`` in an empty folder, output into
+    ``GRANPDE_GALLERY_OUT``."""
+    env = {**os.environ, "MPLBACKEND": "Agg", "GRANPDE_GALLERY_OUT": str(root / "output")}
+    try:
+        return root, subprocess.run([sys.executable, str(script)], cwd=root, env=env,
+                                    capture_output=True, text=True, timeout=TIMEOUT, check=False)
+    except subprocess.TimeoutExpired as err:
+        return root, err.stdout.decode() if isinstance(err.stdout, bytes) else err.stdout or ""
+
+
+def start_background(executor, config):
+    """Submit every script to conftest's background worker (at collection)."""
+    base = Path(tempfile.mkdtemp(prefix="granpde-gallery-"))
+    config.add_cleanup(lambda: shutil.rmtree(base, ignore_errors=True))
+    for script in SCRIPTS:
+        root = base / script.stem
+        root.mkdir()
+        _RUNS[script] = executor.submit(_run, script, root)
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=[s.stem for s in SCRIPTS])
-def test_script_runs_and_writes_its_figure(script, gallery_runs):
-    root, proc = gallery_runs[script]
+def test_script_runs_and_writes_its_figure(script):
+    root, proc = _RUNS[script].result()
     if isinstance(proc, str):
         pytest.fail(f"{script.name} ran past {TIMEOUT} s:\n{proc[-2000:]}")
     out = root / "output"

@@ -4,20 +4,25 @@ Each notebook is executed with nbclient in a fresh kernel of *this* interpreter:
 ``python3`` kernelspec pointing at ``sys.executable`` is written to a temporary directory
 put first on ``JUPYTER_PATH``, so the test works in a fresh venv where only
 ``pip install -e '.[test,notebooks]'`` was run, and a user-level ``python3`` kernelspec that
-points at another Python cannot be picked up instead. Figures use the Agg backend.
+points at another Python cannot be picked up instead. Figures use the Agg backend. The
+execution is a separate process on conftest's background worker, started at collection.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import shutil
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import pytest
 
 nbformat = pytest.importorskip("nbformat")
-nbclient = pytest.importorskip("nbclient")
+pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 
 NOTEBOOK_DIR = Path(__file__).resolve().parent.parent / "notebooks"
@@ -31,10 +36,23 @@ def _ids(path: Path) -> str:
     return path.stem
 
 
-@pytest.fixture
-def kernel_env(tmp_path, monkeypatch):
+#: executes one notebook and writes it back with its outputs (argv: in, out, kernel, timeout)
+RUNNER = """
+import sys, nbclient, nbformat
+nb = nbformat.read(sys.argv[1], as_version=4)
+client = nbclient.NotebookClient(nb, kernel_name=sys.argv[3], timeout=int(sys.argv[4]),
+                                 startup_timeout=120, resources={"metadata": {"path": "."}})
+try:
+    client.execute()
+finally:
+    nbformat.write(nb, sys.argv[2])
+"""
+_RUNS: dict = {}  # notebook -> future of (process, executed notebook path, seconds)
+
+
+def _kernel_env(root: Path) -> dict:
     """A python3 kernelspec for sys.executable, first on JUPYTER_PATH; Agg backend."""
-    spec_dir = tmp_path / "jupyter" / "kernels" / KERNEL_NAME
+    spec_dir = root / "jupyter" / "kernels" / KERNEL_NAME
     spec_dir.mkdir(parents=True)
     spec = {
         "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
@@ -43,13 +61,29 @@ def kernel_env(tmp_path, monkeypatch):
         "metadata": {"debugger": False},
     }
     (spec_dir / "kernel.json").write_text(json.dumps(spec))
-    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
-    monkeypatch.setenv("JUPYTER_PLATFORM_DIRS", "1")
-    monkeypatch.setenv("MPLBACKEND", "Agg")
-    monkeypatch.setenv("PYDEVD_DISABLE_FILE_VALIDATION", "1")
-    work = tmp_path / "work"
+    return {**os.environ, "JUPYTER_PATH": str(root / "jupyter"), "JUPYTER_PLATFORM_DIRS": "1",
+            "MPLBACKEND": "Agg", "PYDEVD_DISABLE_FILE_VALIDATION": "1"}
+
+
+def _execute(path: Path, root: Path):
+    work = root / "work"
     work.mkdir()
-    return work
+    out = root / path.name
+    start = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-c", RUNNER, str(path), str(out), KERNEL_NAME,
+                           str(CELL_TIMEOUT)], cwd=work, env=_kernel_env(root),
+                          capture_output=True, text=True, check=False)
+    return proc, out, time.perf_counter() - start
+
+
+def start_background(executor, config):
+    """Submit every notebook to conftest's background worker (at collection)."""
+    base = Path(tempfile.mkdtemp(prefix="granpde-notebooks-"))
+    config.add_cleanup(lambda: shutil.rmtree(base, ignore_errors=True))
+    for path in NOTEBOOKS:
+        root = base / path.stem
+        root.mkdir()
+        _RUNS[path] = executor.submit(_execute, path, root)
 
 
 def test_notebooks_exist():
@@ -75,21 +109,10 @@ def test_notebook_is_valid_and_stripped(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids)
-def test_notebook_runs(path, kernel_env):
-    nb = nbformat.read(path, as_version=4)
-    client = nbclient.NotebookClient(
-        nb,
-        kernel_name=KERNEL_NAME,
-        timeout=CELL_TIMEOUT,
-        startup_timeout=120,
-        resources={"metadata": {"path": str(kernel_env)}},
-    )
-    start = time.perf_counter()
-    try:
-        client.execute()
-    except nbclient.exceptions.CellExecutionError as err:
-        pytest.fail(f"{path.name}: a cell raised\n{err}", pytrace=False)
-    elapsed = time.perf_counter() - start
+def test_notebook_runs(path):
+    proc, out, elapsed = _RUNS[path].result()
+    assert proc.returncode == 0, f"{path.name}: a cell raised\n{proc.stderr[-4000:]}"
+    nb = nbformat.read(out, as_version=4)
     errors = [
         (i, o.get("ename"), o.get("evalue"))
         for i, c in enumerate(nb.cells)

@@ -116,7 +116,6 @@ class SteadyProblem:
             msg = "the steady solver handles scalar fields or collections of them on 1-D grids"
             raise ValueError(msg)
         self.pde = pde
-        self.residual_order = order
         self.spec = spec or (pde.steady_spec(order=order) if order == 4 else pde.steady_spec()
                              if hasattr(pde, "steady_spec") else SteadySpec.default(state))
         self.labels = [f.name for f in self.spec.fields]
