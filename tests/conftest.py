@@ -2,7 +2,10 @@
 background worker for the checks that run in their own processes."""
 
 import os
+import shutil
+import tempfile
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import matplotlib
 import numpy as np
@@ -42,15 +45,29 @@ BACKGROUND = ThreadPoolExecutor(max_workers=1)
 
 
 def pytest_collection_finish(session):
-    """Start the subprocess checks of every collected module that has them
-    (``start_background(executor, config)``: submit the jobs, keep the futures)."""
-    started = set()
+    """Start the subprocess checks of every collected module that has them:
+    ``start_background(submit)`` calls ``submit(name, job, *args)``, which runs
+    ``job(*args, folder)`` on the worker with a fresh folder and returns its future."""
+    modules = {}
     for item in session.items:
         module = getattr(item, "module", None)
-        start = getattr(module, "start_background", None)
-        if start is not None and module not in started:
-            started.add(module)
-            start(BACKGROUND, session.config)
+        if hasattr(module, "start_background"):
+            modules[module.__name__] = module
+    if not modules:
+        return
+    base = Path(tempfile.mkdtemp(prefix="granpde-tests-"))
+    session.config.add_cleanup(lambda: shutil.rmtree(base, ignore_errors=True))
+    for name, module in modules.items():
+        module.start_background(_submitter(base / name.rsplit(".", 1)[-1]))
+
+
+def _submitter(root: Path):
+    def submit(name, job, *args):
+        folder = root / name
+        folder.mkdir(parents=True)
+        return BACKGROUND.submit(job, *args, folder)
+
+    return submit
 
 
 def pytest_unconfigure(config):

@@ -5,10 +5,8 @@ from __future__ import annotations
 
 import ast
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -67,14 +65,10 @@ def _run(script: Path, root: Path):
         return root, err.stdout.decode() if isinstance(err.stdout, bytes) else err.stdout or ""
 
 
-def start_background(executor, config):
-    """Submit every script to conftest's background worker (at collection)."""
-    base = Path(tempfile.mkdtemp(prefix="granpde-gallery-"))
-    config.add_cleanup(lambda: shutil.rmtree(base, ignore_errors=True))
+def start_background(submit):
+    """Every script on conftest's background worker (at collection)."""
     for script in SCRIPTS:
-        root = base / script.stem
-        root.mkdir()
-        _RUNS[script] = executor.submit(_run, script, root)
+        _RUNS[script] = submit(script.stem, _run, script)
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=[s.stem for s in SCRIPTS])

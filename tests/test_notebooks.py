@@ -12,10 +12,8 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -76,14 +74,10 @@ def _execute(path: Path, root: Path):
     return proc, out, time.perf_counter() - start
 
 
-def start_background(executor, config):
-    """Submit every notebook to conftest's background worker (at collection)."""
-    base = Path(tempfile.mkdtemp(prefix="granpde-notebooks-"))
-    config.add_cleanup(lambda: shutil.rmtree(base, ignore_errors=True))
+def start_background(submit):
+    """Every notebook on conftest's background worker (at collection)."""
     for path in NOTEBOOKS:
-        root = base / path.stem
-        root.mkdir()
-        _RUNS[path] = executor.submit(_execute, path, root)
+        _RUNS[path] = submit(path.stem, _execute, path)
 
 
 def test_notebooks_exist():

@@ -311,7 +311,7 @@ def _rescaled(initial, scene: Couette) -> np.ndarray:
     the speed ratio (u ~ V, T ~ V^2: exact for the scale-free kinetic models)."""
     if not isinstance(initial, CouetteSolution):
         return np.asarray(initial.data)
-    u, temp, nu = np.asarray(initial.state.data)
+    u, temp, nu = initial.result.data
     ratio = scene.speed_scale / initial.scene.speed_scale
     return np.array([u * ratio, temp * ratio**2, nu])
 

@@ -31,13 +31,7 @@ import numpy as np
 from numba import njit
 
 from ..scenes.couette import JJ_FACTOR, Couette
-from .couette_kernel import (
-    make_wall_shear_rate,
-    no_friction,
-    no_friction_prime,
-    packing_gaps,
-    structure,
-)
+from .couette_kernel import ingredients, memo_holds, packing_gaps, structure
 
 
 def lagrange_weights(points, x0: float, derivative: int) -> np.ndarray:
@@ -187,18 +181,10 @@ def compile_fourth(scene: Couette) -> tuple:
 
 
 def _build(scene: Couette):
-    model = scene.model
-    local = model.local
-    nu_max = model.nu_max
-    friction = model.has_friction
-    if friction:
-        ch = model["frictional_viscosity"]
-        muf, mufp = ch.closure.func, ch.closure.deriv
-    else:
-        muf, mufp = no_friction, no_friction_prime
-    outlet = scene.pressure is not None
-    (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = structure(scene)[3]
-    wall_shear_rate = make_wall_shear_rate(muf, mufp, friction)
+    ing = ingredients(scene)
+    local, nu_max, muf, outlet, wall_shear_rate = (ing.local, ing.nu_max, ing.muf, ing.outlet,
+                                                    ing.wall_shear_rate)
+    (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = ing.walls
 
     @njit
     def coefficient_tables(nu, gap, memo):
@@ -210,14 +196,8 @@ def _build(scene: Couette):
         if memo.size != memo_size(n):
             memo = np.zeros(memo_size(n))
         m = memo.reshape((2 * n + 2, 8))
-        if m[0, 0] == 1.0:
-            same = True
-            for i in range(n):
-                if m[1 + i, 0] != nu[i] or m[1 + i, 1] != gap[i]:
-                    same = False
-                    break
-            if same:
-                return m
+        if memo_holds(m, nu, gap):
+            return m
         z = np.empty(n + 2)  # logit nu on the extended points
         for i in range(n):
             z[i + 1] = math.log(nu[i] / gap[i])

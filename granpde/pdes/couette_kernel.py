@@ -29,6 +29,7 @@ its logit unknown); closures with a pole at packing then use it.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -191,20 +192,46 @@ def _compile(scene: Couette) -> tuple:
     return _CACHE[key]
 
 
-def _build(scene: Couette):
+class Ingredients(NamedTuple):
+    """What a kernel of a scene is compiled from (the second- and fourth-order ones)."""
+
+    local: object  # the model's local(nu, gap) closure bundle
+    nu_max: float
+    muf: object  # frictional viscosity mu_f(p_f, rate, par) and its rate derivative
+    mufp: object
+    outlet: bool  # pressure confinement
+    walls: tuple  # (slips, JJ temperature, fixed temperature) of the inner, outer wall
+    wall_shear_rate: object  # make_wall_shear_rate of muf
+
+
+def ingredients(scene: Couette) -> Ingredients:
+    """The closures and flags of ``scene`` that its kernels are built from."""
     model = scene.model
-    local = model.local
-    nu_max = model.nu_max
-    friction = model.has_friction
-    if friction:
+    if model.has_friction:
         ch = model["frictional_viscosity"]
         muf, mufp = ch.closure.func, ch.closure.deriv
     else:
         muf, mufp = no_friction, no_friction_prime
-    outlet = scene.pressure is not None
-    (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = structure(scene)[3]
+    return Ingredients(model.local, model.nu_max, muf, mufp,
+                       scene.pressure is not None, structure(scene)[3],
+                       make_wall_shear_rate(muf, mufp, model.has_friction))
 
-    wall_shear_rate = make_wall_shear_rate(muf, mufp, friction)
+
+@njit(cache=True)
+def memo_holds(m, nu, gap) -> bool:
+    """Whether the coefficient memo ``m`` (row 0: valid flag; rows 1..n: the cells' nu and
+    gap first) was filled for these cells."""
+    if m[0, 0] != 1.0:
+        return False
+    for i in range(nu.size):  # noqa: SIM110 (a loop numba compiles, no generator)
+        if m[1 + i, 0] != nu[i] or m[1 + i, 1] != gap[i]:
+            return False
+    return True
+
+
+def _build(scene: Couette):
+    local, nu_max, muf, mufp, outlet, walls, wall_shear_rate = ingredients(scene)
+    (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = walls
 
     @njit
     def coefficient_tables(nu, gap, memo):
@@ -216,14 +243,8 @@ def _build(scene: Couette):
         if memo.size != memo_size(n):
             memo = np.zeros(memo_size(n))
         m = memo.reshape((2 * n + 4, 8))
-        if m[0, 0] == 1.0:
-            same = True
-            for i in range(n):
-                if m[1 + i, 0] != nu[i] or m[1 + i, 1] != gap[i]:
-                    same = False
-                    break
-            if same:
-                return m
+        if memo_holds(m, nu, gap):
+            return m
         for row in range(1, 2 * n + 4):
             if row <= n:
                 a, b = nu[row - 1], gap[row - 1]

@@ -199,15 +199,6 @@ class SteadyProblem:
         return out
 
 
-def _initial_unknowns(pde, spec, order) -> np.ndarray:
-    """The solver's unknowns at ``pde.initial_data()`` (a granpde PDE's first guess)."""
-    spec = spec or pde.steady_spec(order=order)
-    data = np.asarray(pde.initial_data(), dtype=float)
-    transforms = Transforms(spec)
-    transforms.check_domain(data, [f.name for f in spec.fields])
-    return transforms.to_y(data)
-
-
 def solve_steady(
     pde,
     state=None,
@@ -248,14 +239,16 @@ def solve_steady(
         SteadyStateError: if it does not converge (with the residual history
             and the field and cell of the largest residual).
     """
+    first = None  # a granpde PDE's first guess as arrays: no state object on the way
     if unknowns is None and state is None and hasattr(pde, "initial_data"):
-        unknowns = _initial_unknowns(pde, spec, order)  # no state object on the way
-    if state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
+        first = np.asarray(pde.initial_data(), dtype=float)
+    elif state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec, order)
     if unknowns is None:
-        prob.transforms.check_domain(state.data.reshape(prob.shape), prob.labels)
-        y = prob.transforms.to_y(np.asarray(state.data, dtype=float).reshape(prob.shape))
+        x = first if first is not None else np.asarray(state.data, dtype=float)
+        prob.transforms.check_domain(x.reshape(prob.shape), prob.labels)
+        y = prob.transforms.to_y(x.reshape(prob.shape))
     else:
         y = np.array(unknowns, dtype=float).reshape(prob.shape)
         if not np.all(np.isfinite(y)):
