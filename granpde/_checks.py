@@ -8,6 +8,11 @@ import numpy as np
 
 
 def _as_array(name: str, value) -> np.ndarray:
+    if isinstance(value, float | int) and not isinstance(value, bool):  # the common case, fast
+        if not math.isfinite(value):
+            msg = f"{name} must be finite (no NaN or inf), got {value!r}"
+            raise ValueError(msg)
+        return np.asarray(float(value))
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -22,7 +27,7 @@ def _as_array(name: str, value) -> np.ndarray:
 def check_positive(name: str, value):
     """Return ``value`` as float array after checking it is finite and > 0."""
     arr = _as_array(name, value)
-    if np.any(arr <= 0):
+    if (arr <= 0 if arr.ndim == 0 else np.any(arr <= 0)):
         msg = f"{name} must be > 0, got {value!r}"
         raise ValueError(msg)
     return arr
@@ -30,7 +35,7 @@ def check_positive(name: str, value):
 
 def check_nonnegative(name: str, value):
     arr = _as_array(name, value)
-    if np.any(arr < 0):
+    if (arr < 0 if arr.ndim == 0 else np.any(arr < 0)):
         msg = f"{name} must be >= 0, got {value!r}"
         raise ValueError(msg)
     return arr
@@ -49,7 +54,7 @@ def check_range(
     arr = _as_array(name, value)
     bad_low = arr <= low if low_open else arr < low
     bad_high = arr >= high if high_open else arr > high
-    if np.any(bad_low | bad_high):
+    if (bad_low | bad_high if arr.ndim == 0 else np.any(bad_low | bad_high)):
         left = "(" if low_open else "["
         right = ")" if high_open else "]"
         msg = f"{name} must lie in {left}{low:g}, {high:g}{right}, got {value!r}"

@@ -9,18 +9,23 @@ from functools import cached_property
 import numpy as np
 
 from ..pdes.couette import CouettePDE
-from ..pdes.couette_fourth import fill_weights
+from ..pdes.couette_high_order import fill_weights
 from ..pdes.couette_kernel import FACE_ROWS
 from ..scenes.couette import Couette
-from ..solvers.continuation import WARM_DTAU, combined, homotopy, interpolate, refine
+from ..solvers.continuation import NEWTON_DTAU, WARM_DTAU, combined, homotopy, interpolate, refine
 from ..solvers.mu_i_couette import MuIProfile, solve_mu_i_couette
-from ..solvers.steady import ORDERS, SteadyResult, SteadyStateError, solve_steady
+from ..solvers.steady import ORDERS, TOL, SteadyResult, SteadyStateError, solve_steady
 from .richardson import richardson
 
 #: coarsest grid of the grid sequencing of cold solves
 COARSEST = 32
 #: scalar results that :meth:`CouetteSolution.extrapolated` extrapolates
 EXTRAPOLATED = ("shear_stress_inner", "torque_per_height")
+#: a high-order solve converges its residual this factor below ``tol`` (at ``tol`` the
+#: state's own error, ~1e-10 at 1e-8, would swamp the discretisation's) ...
+HIGH_ORDER_TOL = 1e-2
+#: ... but not below this times cells^2, a few times the residual's round-off floor
+ROUND_OFF = 2e-14
 
 
 @dataclass(frozen=True)
@@ -30,7 +35,7 @@ class CouetteSolution:
     scene: Couette
     pde: CouettePDE
     result: SteadyResult
-    #: order of the discretisation solved: 2 (the PDE's finite volumes) or 4
+    #: order of the discretisation solved: 2 (the PDE's finite volumes), 4 or 6
     order: int = 2
 
     @property
@@ -88,14 +93,15 @@ class CouetteSolution:
 
     def coarser(self) -> list[CouetteSolution]:
         """The solutions on the coarser grids of the grid sequence, coarsest first
-        (empty for a warm start or without sequencing); of a fourth-order solution,
-        the fourth-order solutions there (each solved now from the sequence's own)."""
+        (empty for a warm start or without sequencing); of a high-order solution,
+        the solutions of its order there (each solved now from the sequence's own)."""
         out = []
         for level in self.result.levels:
             scene = self.scene.with_(cells=level.unknowns.shape[1])
-            if self.order == 4:
-                level = solve_steady(level.problem.pde, unknowns=level.unknowns, order=4,
-                                     dtau=WARM_DTAU)
+            if self.order > 2:
+                level = solve_steady(level.problem.pde, unknowns=level.unknowns,
+                                     order=self.order, dtau=NEWTON_DTAU,
+                                     tol=high_order_tol(TOL, scene.cells))
             out.append(CouetteSolution(scene, level.problem.pde, level, self.order))
         return out
 
@@ -129,8 +135,8 @@ class CouetteSolution:
 
     def inventory(self) -> float:
         """Mean solids fraction of the cell (the quadrature of the solution's order)."""
-        if self.order == 4:
-            return float(fill_weights(self.scene) @ self.nu)
+        if self.order > 2:
+            return float(fill_weights(self.scene, self.order) @ self.nu)
         w = self.r * self.pde.h
         return float(w @ self.nu / w.sum())
 
@@ -245,17 +251,18 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     a poor guess), on the coarsest grid. The mu(I) cell has an exact solution
     (:mod:`granpde.solvers.mu_i_couette`).
 
-    ``order=4`` solves the fourth-order discretisation (:mod:`granpde.pdes.couette_fourth`)
-    by Newton from the second-order solution of the grid sequence one level
-    coarser (or of the scene's grid); kinetic models without friction only.
+    ``order`` 4 or 6 solves the discretisation of that order
+    (:mod:`granpde.pdes.couette_high_order`) by Newton from the second-order
+    solution of the grid sequence one level coarser (or of the scene's grid);
+    kinetic models without friction only.
     """
     if scene.model.family == "mu_i":
         return MuICouetteSolution(scene, solve_mu_i_couette(scene))
     if order not in ORDERS:
         msg = f"order must be one of {ORDERS}, got {order!r}"
         raise ValueError(msg)
-    if order == 4:
-        return _fourth_order(scene, initial, coarsest, solver_options)
+    if order > 2:
+        return _high_order(scene, order, initial, coarsest, solver_options)
     pde = CouettePDE(scene)
     if initial is not None:
         start = pde.state_from_arrays(*_rescaled(initial, scene))
@@ -277,33 +284,41 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     return CouetteSolution(scene, pde, result)
 
 
-def _fourth_order(scene: Couette, initial, coarsest, options) -> CouetteSolution:
+def high_order_tol(tol: float, cells: int) -> float:
+    """The residual threshold of a high-order solve asked for ``tol`` on ``cells`` cells."""
+    return min(tol, max(HIGH_ORDER_TOL * tol, ROUND_OFF * cells**2))
+
+
+def _high_order(scene: Couette, order: int, initial, coarsest, options) -> CouetteSolution:
     if scene.model.has_friction:
-        msg = ("order=4 is not available for models with frictional stress (the regularised "
-               "Coulomb term is too steep for the fourth-order residual's finite-difference "
-               "Jacobian); use order=2")
+        msg = (f"order={order} is not available for models with frictional stress (the "
+               "regularised Coulomb term is too steep for the high-order residual's "
+               "finite-difference Jacobian); use order=2")
         raise ValueError(msg)
     pde = CouettePDE(scene)
-    warm = {"dtau": WARM_DTAU, **options}
+    warm = {"dtau": WARM_DTAU, **options,
+            "tol": high_order_tol(options.get("tol", TOL), scene.cells)}
     if initial is not None:
         start = pde.state_from_arrays(*_rescaled(initial, scene))
-        return CouetteSolution(scene, pde, solve_steady(pde, start, order=4, **warm), 4)
+        return CouetteSolution(scene, pde, solve_steady(pde, start, order=order, **warm),
+                               order)
     half = scene.cells // 2
     stages = []
     if coarsest is not None and scene.cells % 2 == 0 and half >= coarsest:
         base = solve_couette(scene.with_(cells=half), coarsest=coarsest, **options).result
         coarse = base.problem.pde.grid.axes_coords[0]
         guess = interpolate(base.unknowns, coarse, pde.grid.axes_coords[0])
-        try:
-            stages = [base, solve_steady(pde, unknowns=guess, order=4, **warm)]
+        try:  # Newton steps from the start: the guess is second-order accurate
+            stages = [base, solve_steady(pde, unknowns=guess, order=order,
+                                         **{**warm, "dtau": NEWTON_DTAU})]
         except SteadyStateError:
             stages = []
-    if not stages:  # the scene's own grid at second order first
+    if not stages:  # the scene's own grid at second order first, then pseudo time steps
         base = solve_couette(scene, coarsest=coarsest, **options).result
-        stages = [base, solve_steady(pde, unknowns=base.unknowns, order=4, **warm)]
+        stages = [base, solve_steady(pde, unknowns=base.unknowns, order=order, **warm)]
     result = combined(stages)
     result.levels = [*base.levels, base] if base.unknowns.shape[1] < scene.cells else base.levels
-    return CouetteSolution(scene, pde, result, 4)
+    return CouetteSolution(scene, pde, result, order)
 
 
 def _rescaled(initial, scene: Couette) -> np.ndarray:

@@ -78,7 +78,8 @@ def run_suite(names=None, log=print) -> list[dict]:
         row = res.as_dict()
         row.update(description=case.description, expect=case.expect, fast=case.fast,
                    family=case.family, seconds_total=time.perf_counter() - start,
-                   all_physical=res.all_physical, fourth_order=suite.run_fourth(case))
+                   all_physical=res.all_physical,
+                   **{f"order_{o}": suite.run_high_order(case, o) for o in (4, 6)})
         rows.append(row)
     return rows
 
@@ -88,13 +89,16 @@ def suite_markdown(rows: list[dict]) -> str:
     lines = ["# Hard cases", "",
              "Three grids (N, 2N, 4N), steady tol 1e-10; order = log2 of the ratio of "
              "successive differences of tau_i; balances: largest relative error over the "
-             "grids (torque spread, inventory, global energy). *4th*: the fourth-order "
-             "discretisation (`order=4`, kinetic models without friction) on the same "
-             "grids: status, observed order, torque spread, physical.", "",
+             "grids (torque spread, inventory, global energy). *4th*, *6th*: the fourth- "
+             "and sixth-order discretisations (`order=4`, `order=6`, kinetic models without "
+             "friction) on the same grids: status, observed order, torque spread, "
+             "physical.", "",
              "| case | family | fast | expect | status | grids | order | torque | inventory | "
              "energy | physical | time [s] | 4th: status | 4th: order | 4th: torque | "
-             "4th: physical | message |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "4th: physical | 6th: status | 6th: order | 6th: torque | 6th: physical | "
+             "message |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+             "---|"]
     for r in rows:
         bal = {k: max((b.get(k) or 0.0) for b in r["balances"]) if r["balances"] else None
                for k in ("torque", "inventory", "energy")}
@@ -102,20 +106,23 @@ def suite_markdown(rows: list[dict]) -> str:
         if len(msg) > 140:
             msg = msg[:137] + "..."
         order = r["order"]
-        f4 = r.get("fourth_order") or {"status": "n/a"}
-        o4 = f4.get("order")
-        fourth = (f"{f4['status']} | "
-                  f"{'-' if o4 is None or o4 != o4 else format(o4, '.2f')} | "
-                  f"{format(f4['torque'], '.0e') if 'torque' in f4 else '-'} | "
-                  f"{f4.get('physical', '-')}")
-        if f4.get("message"):
-            msg = (msg + " 4th: " + f4["message"].replace("|", "/"))[:140]
+        high = []
+        for o in (4, 6):
+            f = r.get(f"order_{o}") or {"status": "n/a"}
+            oo = f.get("order")
+            high.append(f"{f['status']} | "
+                        f"{'-' if oo is None or oo != oo else format(oo, '.2f')} | "
+                        f"{format(f['torque'], '.0e') if 'torque' in f else '-'} | "
+                        f"{f.get('physical', '-')}")
+            if f.get("message"):
+                msg = (msg + f" {o}th: " + f["message"].replace("|", "/"))[:140]
         lines.append(
             f"| {r['name']} | {r['family']} | {'yes' if r['fast'] else ''} | {r['expect']} | "
             f"{r['status']} | {r['cells']} | "
             f"{'-' if order is None or order != order else format(order, '.2f')} | "
             + " | ".join("-" if v is None else f"{v:.0e}" for v in bal.values())
-            + f" | {r['all_physical']} | {r['seconds_total']:.2f} | {fourth} | {msg} |")
+            + f" | {r['all_physical']} | {r['seconds_total']:.2f} | {' | '.join(high)} | "
+            f"{msg} |")
     return "\n".join(lines) + "\n"
 
 

@@ -107,11 +107,11 @@ def run_case(case: Case, *, cells: int | None = None, refinements: int = 3,
     return out
 
 
-def run_fourth(case: Case, *, cells: int | None = None, refinements: int = 3,
-               **options) -> dict:
-    """The fourth-order discretisation (``solve_couette(..., order=4)``) on the grids of
-    :func:`run_case`: status, tau_i, observed order, torque spread and range check (kinetic
-    models without friction; ``{"status": "n/a"}`` otherwise)."""
+def run_high_order(case: Case, order: int = 4, *, cells: int | None = None,
+                   refinements: int = 3, **options) -> dict:
+    """The discretisation of ``order`` 4 or 6 (``solve_couette(..., order=order)``) on the
+    grids of :func:`run_case`: status, tau_i, observed order, torque spread and range
+    check (kinetic models without friction; ``{"status": "n/a"}`` otherwise)."""
     scene = case.scene(cells or case.cells)
     if case.transient or scene.model.family == "mu_i" or scene.model.has_friction:
         return {"status": "n/a"}
@@ -122,7 +122,7 @@ def run_fourth(case: Case, *, cells: int | None = None, refinements: int = 3,
         n = (cells or case.cells) * 2**k
         out["cells"].append(n)
         try:
-            sol = solve_couette(case.scene(n), order=4, **options)
+            sol = solve_couette(case.scene(n), order=order, **options)
         except SteadyStateError as err:
             out.update(status="stopped", message=f"{n} cells: {err}")
             return out

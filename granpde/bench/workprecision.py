@@ -64,11 +64,16 @@ from .bvp import solve_couette_bvp
 from .steppers import run_to_steady
 
 FAMILIES = ("ktgf", "ktgf_friction", "divergence")
+#: solve_bvp is repeated (up to the config's repeats) while its runs take less than this [s]
+BVP_BUDGET = 2.0
 #: a sweep step: the wall speed changes by this factor
 SWEEP_FACTOR = 1.05
 ONE_GRID = "granpde steady, one grid (no sequencing)"
 FOURTH = "granpde steady, 4th order"
 FOURTH_R = "granpde steady, 4th order + Richardson"
+SIXTH = "granpde steady, 6th order"
+#: the method of each high order
+HIGH = {4: FOURTH, 6: SIXTH}
 
 
 @dataclass(frozen=True)
@@ -95,6 +100,8 @@ class Config:
     exact_sizes: tuple[int, ...]
     fourth_sizes: tuple[int, ...] = ()  # warm grids of the fourth-order discretisation
     fourth_ref_sizes: tuple[int, int, int] = (512, 1024, 2048)  # its Richardson reference
+    sixth_sizes: tuple[int, ...] = ()  # warm grids of the sixth-order discretisation
+    sixth_ref_sizes: tuple[int, int, int] = (256, 512, 1024)  # its Richardson reference
     sweep_cells: int = 256
 
 
@@ -109,7 +116,7 @@ def config(quick: bool) -> Config:
             stepper_families=FAMILIES, pypde_families=("ktgf",), cap=5.0,
             bvp_tols=(1e-3, 1e-6), bvp_max_nodes=5000, bvp_families=FAMILIES,
             exact=("dense_limit",), exact_sizes=(64, 256), fourth_sizes=(32, 64, 128, 256),
-            fourth_ref_sizes=(256, 512, 1024))
+            fourth_ref_sizes=(256, 512, 1024), sixth_sizes=(32, 64, 128, 256))
     return Config(
         quick=False, families=FAMILIES, sizes=(64, 128, 256, 512, 1024, 2048, 4096),
         ref_sizes=(1024, 2048, 4096), repeats=5, big_repeats=3,
@@ -120,7 +127,8 @@ def config(quick: bool) -> Config:
         stepper_families=FAMILIES, pypde_families=FAMILIES, cap=30.0,
         bvp_tols=(1e-3, 1e-4, 1e-6, 1e-8), bvp_max_nodes=20000, bvp_families=FAMILIES,
         exact=tuple(exact.EXACT), exact_sizes=(64, 128, 256, 512, 1024, 2048),
-        fourth_sizes=(32, 64, 128, 256, 512, 1024))
+        fourth_sizes=(32, 64, 128, 256, 512, 1024),
+        sixth_sizes=(32, 48, 64, 96, 128, 192, 256, 512))
 
 
 @dataclass
@@ -152,9 +160,9 @@ def _status(res) -> str:
 def _steady_point(scene_of, n: int, repeats: int, solve_options=None,
                   method: str = "granpde steady (warm)") -> Point:
     solve_options = solve_options or {}
+    scene = scene_of(n)  # outside the timing, as solve_bvp's problem set-up
     try:
-        med, times, sol = machine.timed(lambda: solve_couette(scene_of(n), **solve_options),
-                                        repeats)
+        med, times, sol = machine.timed(lambda: solve_couette(scene, **solve_options), repeats)
     except SteadyStateError as err:
         return Point(method, f"N={n}", float("nan"), ok=False,
                      status=f"SteadyStateError: {err}")
@@ -170,9 +178,10 @@ def _richardson_point(scene_of, n: int, repeats: int, order: int = 2) -> Point:
     """One grid-sequenced solve on ``n`` cells, extrapolated from its last grids (at
     ``order`` 4: the fourth-order solves there, included in the time)."""
     method = FOURTH_R if order == 4 else "granpde steady + Richardson"
+    scene = scene_of(n)
     try:
         med, times, ext = machine.timed(
-            lambda: solve_couette(scene_of(n), order=order).extrapolated(), repeats)
+            lambda: solve_couette(scene, order=order).extrapolated(), repeats)
     except (SteadyStateError, ValueError) as err:
         return Point(method, f"N={n}", float("nan"), ok=False, status=f"{err}")
     grids = "+".join(str(c) for c in ext["cells"])
@@ -288,9 +297,14 @@ def _bvp_points(scene_of, cfg: Config, *, warm: bool = True) -> list[Point]:
         if guess is not None:
             variants.append(("solve_bvp (guess: granpde N=32)", guess))
         for label, init in variants:
-            r = solve_couette_bvp(scene, tol=tol, max_nodes=cfg.bvp_max_nodes, initial=init)
-            seconds = r.seconds + (guess_s if init is not None else 0.0)
-            points.append(Point(label, f"tol={tol:g}", seconds, 1, [seconds],
+            runs = [solve_couette_bvp(scene, tol=tol, max_nodes=cfg.bvp_max_nodes,
+                                      initial=init)]
+            while len(runs) < cfg.repeats and sum(x.seconds for x in runs) < BVP_BUDGET:
+                runs.append(solve_couette_bvp(scene, tol=tol, max_nodes=cfg.bvp_max_nodes,
+                                              initial=init))
+            times = [x.seconds + (guess_s if init is not None else 0.0) for x in runs]
+            r, seconds = runs[0], float(np.median(times))
+            points.append(Point(label, f"tol={tol:g}", seconds, len(times), times,
                                 r.tau_inner if r.success else float("nan"), ok=r.success,
                                 status="converged" if r.success else
                                 f"status {r.status}: {r.message}",
@@ -306,17 +320,22 @@ def _has_fourth(scene_of) -> bool:
     return not scene_of(64).model.has_friction
 
 
-def _fourth_points(scene_of, cfg: Config, sizes=None) -> list[Point]:
-    sizes = sizes or sorted(set(cfg.fourth_sizes) | set(cfg.fourth_ref_sizes))
-    solve_couette(scene_of(64), order=4)  # compile
+def _high_points(scene_of, cfg: Config, order: int, sizes=None) -> list[Point]:
+    """Warm solves of the discretisation of ``order`` (4 or 6) on its grids and its
+    reference grids (fourth order: also with Richardson)."""
+    shown, ref = (cfg.fourth_sizes, cfg.fourth_ref_sizes) if order == 4 else (
+        cfg.sixth_sizes, cfg.sixth_ref_sizes)
+    sizes = sizes or sorted(set(shown) | set(ref))
+    solve_couette(scene_of(64), order=order)  # compile
     out = []
     for n in sizes:
         reps = cfg.repeats if n <= 1024 else cfg.big_repeats
-        if n not in cfg.fourth_sizes:
+        if n not in shown:
             reps = 1
-        out.append(_steady_point(scene_of, n, reps, {"order": 4}, FOURTH))
-    out += [_richardson_point(scene_of, n, cfg.repeats, order=4) for n in cfg.fourth_sizes
-            if 4 * COARSEST <= n <= 512]
+        out.append(_steady_point(scene_of, n, reps, {"order": order}, HIGH[order]))
+    if order == 4:
+        out += [_richardson_point(scene_of, n, cfg.repeats, order=4) for n in shown
+                if 4 * COARSEST <= n <= 512]
     return out
 
 
@@ -363,7 +382,7 @@ def sweep_step(family: str, cells: int, repeats: int) -> dict:
             "iterations": sol.result.iterations, "factor": SWEEP_FACTOR}
 
 
-GRANPDE = ("granpde steady (warm)", FOURTH)
+GRANPDE = ("granpde steady (warm)", FOURTH, SIXTH)
 GRANPDE_R = (*GRANPDE, "granpde steady + Richardson", FOURTH_R)
 #: summary keys and method prefixes of the competitors
 COMPETITORS = (("pypde", "py-pde"), ("bvp", "solve_bvp (first guess)"),
@@ -424,18 +443,26 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
         warm.append(_steady_point(scene_of, n, reps))
     by_n = {p.extra.get("cells"): p for p in warm if p.ok}
     second = _reference(by_n, cfg.ref_sizes, 2)
-    fourth, fourth_ref = [], None
+    high, refs = [], {2: second}
     if _has_fourth(scene_of):
-        log(f"[{family}] fourth order")
-        fourth = _fourth_points(scene_of, cfg)
-        by_n4 = {p.extra.get("cells"): p for p in fourth if p.ok and p.method == FOURTH}
-        fourth_ref = _reference(by_n4, cfg.fourth_ref_sizes, 4)
-        fourth = [p for p in fourth if not p.ok or p.method == FOURTH_R
-                  or p.extra["cells"] in cfg.fourth_sizes]
-    reference = dict(fourth_ref or second)
-    reference["second_order"] = second
+        for order, (shown, ref_sizes) in ((4, (cfg.fourth_sizes, cfg.fourth_ref_sizes)),
+                                          (6, (cfg.sixth_sizes, cfg.sixth_ref_sizes))):
+            if not shown:
+                continue
+            log(f"[{family}] order {order}")
+            pts = _high_points(scene_of, cfg, order)
+            by = {p.extra.get("cells"): p for p in pts if p.ok and p.method == HIGH[order]}
+            refs[order] = _reference(by, ref_sizes, order)
+            high += [p for p in pts if not p.ok or p.method == FOURTH_R
+                     or p.extra["cells"] in shown]
+    top = max(o for o, r in refs.items() if np.isfinite(r["value"])) if any(
+        np.isfinite(r["value"]) for r in refs.values()) else 2
+    reference = dict(refs[top])
+    reference["checks"] = {f"order_{o}": r for o, r in refs.items() if o != top}
+    fourth = [p for p in high if p.method in (FOURTH, FOURTH_R)]
+    sixth = [p for p in high if p.method == SIXTH]
     points = [p for p in warm if p.ok and p.extra["cells"] in cfg.sizes] + \
-        [p for p in warm if not p.ok] + fourth
+        [p for p in warm if not p.ok] + high
     log(f"[{family}] Richardson from the grid sequence; one grid without sequencing")
     points += [_richardson_point(scene_of, n, cfg.repeats) for n in cfg.sizes
                if 2 * COARSEST <= n <= 1024]
@@ -461,17 +488,20 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
     p256 = by_n.get(256)
     p64 = next((p for p in fourth if p.ok and p.method == FOURTH and p.extra["cells"] == 64),
                None)
+    p128 = next((p for p in sixth if p.ok and p.extra["cells"] == 128), None)
     summary = {
         "steady_256_seconds": p256.seconds if p256 else None,
         "steady_256_error": p256.error if p256 else None,
         "fourth_64_seconds": p64.seconds if p64 else None,
         "fourth_64_error": p64.error if p64 else None,
+        "sixth_128_seconds": p128.seconds if p128 else None,
+        "sixth_128_error": p128.error if p128 else None,
     }
     for key, prefix in COMPETITORS:
         steady_only = key != "pypde" or _best(rows, prefix, steady_only=True) is not None
         summary[f"best_{key}"] = _best(rows, prefix, steady_only=steady_only)
         summary[f"best_{key}_vs_richardson"] = _best(rows_r, prefix, steady_only=steady_only)
-        for tag, pt in (("256", p256), ("fourth_64", p64)):
+        for tag, pt in (("256", p256), ("fourth_64", p64), ("sixth_128", p128)):
             if pt is not None and np.isfinite(pt.error):
                 summary[f"{key}_at_{tag}"] = at_error(points, prefix, pt.error, pt.seconds)
     cold_256 = [p for p in cold if p.extra.get("cells") == 256 and "empty" not in p.method]
@@ -481,6 +511,7 @@ def family_report(family: str, cfg: Config, log=print) -> dict:
     return {
         "family": family, "reference": reference, "points": [asdict(p) for p in points],
         "growth": growth(warm), "growth_fourth": growth(fourth, FOURTH),
+        "growth_sixth": growth(sixth, SIXTH),
         "sweep_step": sweep_step(family, cfg.sweep_cells, cfg.repeats),
         "cold_runs": cold_raw, "speedups": rows, "speedups_with_richardson": rows_r,
         "summary": summary,
@@ -499,7 +530,9 @@ def exact_report(name: str, cfg: Config, log=print) -> dict:
     points = list(warm) + [_richardson_point(ex.scene, n, cfg.repeats)
                            for n in cfg.exact_sizes if 2 * COARSEST <= n <= 1024]
     if _has_fourth(ex.scene):
-        points += _fourth_points(ex.scene, cfg, cfg.fourth_sizes)
+        points += _high_points(ex.scene, cfg, 4, cfg.fourth_sizes)
+        if cfg.sixth_sizes:
+            points += _high_points(ex.scene, cfg, 6, cfg.sixth_sizes)
     points += _bvp_points(ex.scene, cfg)
     _errors(points, ex.tau_inner)
     profile = []
@@ -541,6 +574,7 @@ _MARKERS = {
     "granpde steady + Richardson": ("P", "C9"),
     FOURTH: ("p", "k"),
     FOURTH_R: ("8", "k"),
+    SIXTH: ("H", "C3"),
     ONE_GRID: ("h", "C8"),
     "granpde steady (cold process)": ("s", "C1"),
     "granpde steady (cold process, empty numba cache)": ("X", "C1"),
@@ -641,10 +675,11 @@ def markdown(report: dict) -> str:
     ]
     lines += ["## Summary", "",
               "| family | steady N=256 warm [s] | error N=256 | 4th order N=64 [s] | "
-              "error 4th N=64 | cold process N=256 [s] | first-call compile [s] | "
+              "error 4th N=64 | 6th order N=128 [s] | error 6th N=128 | "
+              "cold process N=256 [s] | first-call compile [s] | "
               "warm sweep step N=256 [s] | cost exponent k (t ~ N^k, 64..max) | "
-              "k, 4th order |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "k, 4th order | k, 6th order |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for fam, data in report["families"].items():
         s = data["summary"]
         g = data["growth"]
@@ -653,13 +688,17 @@ def markdown(report: dict) -> str:
         if "exponent_to_2048" in g:
             k += f" (64..2048: {g['exponent_to_2048']:.2f})"
         k4 = _fmt(data.get("growth_fourth", {}).get("exponent"), ".2f")
+        k6 = _fmt(data.get("growth_sixth", {}).get("exponent"), ".2f")
         lines.append(
             f"| {fam} | {_fmt(s.get('steady_256_seconds'), '.4f')} | "
             f"{_fmt(s.get('steady_256_error'), '.1e')} | "
             f"{_fmt(s.get('fourth_64_seconds'), '.4f')} | "
-            f"{_fmt(s.get('fourth_64_error'), '.1e')} | {_fmt(s.get('cold_256_seconds'))} | "
+            f"{_fmt(s.get('fourth_64_error'), '.1e')} | "
+            f"{_fmt(s.get('sixth_128_seconds'), '.4f')} | "
+            f"{_fmt(s.get('sixth_128_error'), '.1e')} | {_fmt(s.get('cold_256_seconds'))} | "
             f"{_fmt(s.get('compile_seconds'))} | "
-            f"{_fmt(sw.get('seconds'), '.4f') if sw.get('ok') else 'failed'} | {k} | {k4} |")
+            f"{_fmt(sw.get('seconds'), '.4f') if sw.get('ok') else 'failed'} | {k} | {k4} | "
+            f"{k6} |")
 
     def sp(row):
         if not row:
@@ -669,19 +708,20 @@ def markdown(report: dict) -> str:
                 f"{'' if row['ok'] else ', at cap'})")
 
     lines += ["", "Speed at equal error, as competitor time / granpde time (> 1: granpde "
-              "faster). *At N=256* (*4th order N=64*): the cheapest competitor point at least "
-              "as accurate as granpde's 256-cell second-order (64-cell fourth-order) solve, "
-              "over that solve's time. *Nearest*: over all competitor points, the smallest "
-              "ratio to the cheapest granpde steady point (second or fourth order) at least "
+              "faster). *At N=256* (*4th order N=64*, *6th order N=128*): the cheapest "
+              "competitor point at least as accurate as granpde's 256-cell second-order "
+              "(64-cell fourth-order, 128-cell sixth-order) solve, over that solve's time. "
+              "*Nearest*: over all competitor points, the smallest ratio to the cheapest "
+              "granpde steady point (second, fourth or sixth order) at least "
               "as accurate (py-pde: steady runs, else the best capped run); *with "
               "Richardson*: the extrapolation of one grid-sequenced second-order solve (from "
               "its last two or three grids, `CouetteSolution.extrapolated`) counts as a "
               "granpde point too. solve_bvp from the first guess is the baseline a user "
               "would reach for; seeded by granpde's 32-cell solve (its time included) it is "
               "a hybrid that contains a granpde solve.", "",
-              "| family | competitor | at N=256 | 4th order N=64 | nearest | "
+              "| family | competitor | at N=256 | 4th order N=64 | 6th order N=128 | nearest | "
               "nearest, with Richardson |",
-              "|---|---|---|---|---|---|"]
+              "|---|---|---|---|---|---|---|"]
     labels = {"pypde": "best py-pde stock solver", "bvp": "solve_bvp (first guess)",
               "bvp_seeded": "solve_bvp seeded by granpde N=32",
               "implicit": "granpde-implicit (time stepper)"}
@@ -689,23 +729,25 @@ def markdown(report: dict) -> str:
         s = data["summary"]
         for key, _ in COMPETITORS:
             fourth = sp(s.get(f"{key}_at_fourth_64")) if s.get("fourth_64_seconds") else "-"
+            sixth = sp(s.get(f"{key}_at_sixth_128")) if s.get("sixth_128_seconds") else "-"
             lines.append(f"| {fam} | {labels[key]} | {sp(s.get(f'{key}_at_256'))} | "
-                         f"{fourth} | {sp(s.get(f'best_{key}'))} | "
+                         f"{fourth} | {sixth} | {sp(s.get(f'best_{key}'))} | "
                          f"{sp(s.get(f'best_{key}_vs_richardson'))} |")
     lines.append("")
     for fam, data in report["families"].items():
         ref = data["reference"]
         lines += [f"## {fam}", "", _reference_line(ref)]
-        if ref.get("discretisation_order") == 4:
-            lines.append("Second-order check: " + _reference_line(ref["second_order"]) + (
-                f" Its relative difference to the fourth-order reference: "
-                f"{_fmt(abs(ref['second_order']['value'] / ref['value'] - 1), '.1e')}."))
+        for name, check in ref.get("checks", {}).items():
+            lines.append(f"Check, order {name.split('_')[1]}: " + _reference_line(check) + (
+                f" Its relative difference to the reference: "
+                f"{_fmt(abs(check['value'] / ref['value'] - 1), '.1e')}."))
         if "bvp_check" in ref:
             b = ref["bvp_check"]
             lines.append(f"Cross-check: {b['setting']} gives {b['tau_inner']:.10g} Pa "
                          f"(relative difference {b['relative_difference']:.1e}).")
         lines += ["", *_points_table(data["points"]), ""]
-        for label, g in (("", data["growth"]), (", 4th order", data.get("growth_fourth"))):
+        for label, g in (("", data["growth"]), (", 4th order", data.get("growth_fourth")),
+                         (", 6th order", data.get("growth_sixth"))):
             if g and g["cells"]:
                 lines.append(f"Cost growth (warm steady{label}): " + ", ".join(
                     f"N={n}: {t:.4g} s" for n, t in zip(g["cells"], g["seconds"], strict=True))

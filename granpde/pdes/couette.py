@@ -17,8 +17,7 @@ from scipy.optimize import brentq
 
 from .._pypde import GranularPDEBase
 from ..scenes.couette import JJ_FACTOR, Couette, Wall
-from .couette_fourth import compile_fourth, fill_weights
-from .couette_fourth import memo_size as fourth_memo_size
+from . import couette_high_order as high
 from .couette_kernel import FACE_ROWS, Kernel, geometry
 from .spec import FieldSpec, SteadySpec
 
@@ -43,20 +42,27 @@ class CouettePDE(GranularPDEBase):
     def rate_kernel(self):
         return self.kernel.compiled[1], self.kernel.args
 
-    def high_order_kernel(self):
-        """``(rates, args)`` of the fourth-order steady residual (:mod:`.couette_fourth`)."""
-        return compile_fourth(self.scene)[1], self._fourth_args
+    def high_order_kernel(self, order: int = 4):
+        """``(rates, args)`` of the steady residual of ``order`` (4 or 6,
+        :mod:`.couette_high_order`)."""
+        return high.compile_high_order(self.scene, order)[1], self._high_args(order)
+
+    def _high_args(self, order: int) -> tuple:
+        if order not in self._memos:
+            self._memos[order] = np.zeros(high.memo_size(self.scene.cells, order))
+        r_c, r_f, par, _ = self.kernel.args
+        return r_c, r_f, par, self._memos[order]
 
     @cached_property
-    def _fourth_args(self) -> tuple:
-        r_c, r_f, par, _ = self.kernel.args
-        return r_c, r_f, par, np.zeros(fourth_memo_size(self.scene.cells))
+    def _memos(self) -> dict:
+        return {}
 
     def fluxes(self, data, faces, walls, order: int = 2):
-        """Face rows, wall values and cell pressure of the second- or fourth-order
-        discretisation (see :class:`.couette_kernel.Kernel`)."""
-        if order == 4:
-            return compile_fourth(self.scene)[0](data, faces, walls, *self._fourth_args)[0]
+        """Face rows, wall values and cell pressure of the discretisation of ``order``
+        (see :class:`.couette_kernel.Kernel`)."""
+        if order > 2:
+            fluxes = high.compile_high_order(self.scene, order)[0]
+            return fluxes(data, faces, walls, *self._high_args(order))[0]
         return self.kernel.fluxes(data, faces, walls)
 
     # states --------------------------------------------------------------------------
@@ -166,13 +172,14 @@ class CouettePDE(GranularPDEBase):
 
     # steady-solver description -------------------------------------------------------
     def steady_spec(self, order: int = 2) -> SteadySpec:
-        """The unknowns for the steady solver; ``order=4``: those of the fourth-order
-        residual (its stencil, its inventory :func:`.couette_fourth.fill_weights`)."""
+        """The unknowns for the steady solver; ``order`` 4 or 6: those of the residual of
+        that order (its stencils, its inventory :func:`.couette_high_order.fill_weights`)."""
         s = self.scene
         v = s.speed_scale
         constraint = None
         if s.fill is not None:
-            w = fill_weights(s) if order == 4 else self.r * self.h / np.sum(self.r * self.h)
+            w = high.fill_weights(s, order) if order > 2 else self.r * self.h / np.sum(
+                self.r * self.h)
             constraint = (2, w, s.fill)
         return SteadySpec(
             fields=(
@@ -181,7 +188,8 @@ class CouettePDE(GranularPDEBase):
                 FieldSpec("nu", transform="logit", upper=s.model.nu_max),
             ),
             time_scale=s.gap / v,
-            stencil=3 if order == 4 else 1,
+            stencil=order // 2,
+            reach=order - 1 if order > 2 else 1,
             constraint=constraint,
             exact_block=(0, self.kernel.compiled[2]) if s.model.has_friction and order == 2
             else None,

@@ -44,6 +44,9 @@ class SteadySpec:
         time_scale: a characteristic time [s]; residuals are reported as
             rate * time_scale (dimensionless).
         stencil: cells on each side that a cell's rate depends on.
+        reach: the farthest cell a rate next to a wall depends on (default
+            ``stencil``; at most ``2 stencil``, the cells it depends on lying
+            within ``2 stencil + 1`` neighbours): one-sided wall stencils.
         constraint: ``(field index, weights, target)``: the weighted mean of
             that field is held at target (replaces the field's last equation;
             use it for conserved quantities whose level the equations leave free).
@@ -60,6 +63,7 @@ class SteadySpec:
     fields: tuple[FieldSpec, ...]
     time_scale: float = 1.0
     stencil: int = 1
+    reach: int | None = None
     constraint: tuple[int, np.ndarray, float] | None = None
     exact_block: tuple[int, object] | None = None
     complements: bool = False

@@ -140,15 +140,19 @@ def residual(rates, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weights,
 
 @njit(cache=True)
 def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale, cfield,
-                    weights, target, stencil, order, complements, exact_field, central, ab):
+                    weights, target, stencil, reach, order, complements, exact_field, central,
+                    ab):
     """Band storage ``ab[bw + I - J, J] = dR_I/dy_J`` in cell-interleaved, ``order``-permuted
-    unknowns; ``n_fields * (2 stencil + 1)`` residual evaluations (twice as many for
+    unknowns, ``bw = n_fields (reach + 1) - 1``: a cell's rate depends on ``stencil`` cells
+    on each side, and on cells up to ``reach`` (<= 2 stencil) away next to a wall, within
+    ``2 stencil + 1`` neighbouring cells; ``n_fields * (2 stencil + 1)`` residual
+    evaluations (twice as many for
     ``central`` differences, ~1e-10 instead of ~1e-8 relative accuracy: Newton's
     contraction is this error times the condition number, which grows like cells^2);
     ``complements`` extra rows of x for the kernel (see :func:`to_x`). The tridiagonal
     self-derivative of ``exact_field`` (if >= 0) comes from ``block`` instead."""
     nf, nc = y.shape
-    bw = nf * (stencil + 1) - 1
+    bw = nf * (reach + 1) - 1
     period = 2 * stencil + 1
     pos = np.empty(nf, dtype=np.int64)
     for p in range(nf):
@@ -180,8 +184,9 @@ def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale
                 yp[f, j] = y[f, j]
             span = 2.0 if central else 1.0
             for i in range(nc):
-                j = i + (colour - i + stencil) % period - stencil
-                if j < 0 or j >= nc:
+                lo = min(max(i - stencil, 0), nc - period)  # the cells row i depends on
+                j = lo + (colour - lo) % period
+                if j < 0 or j >= nc or abs(j - i) > reach:
                     continue
                 col = j * nf + pos[f]
                 for g in range(nf):

@@ -21,6 +21,10 @@ STEP_TOL = 1e-9  # a plain Newton step below this (in the transformed unknowns) 
 MAX_INNER = 10  # Newton iterations per pseudo-time step
 CHORD_INNER = 3  # a step that took at most this many passes its Jacobian to the next
 CENTRAL_CELLS = 1024  # finer grids get central-difference Jacobians (see banded_jacobian)
+#: from this pseudo time step on (in time scales) 1/dtau is negligible beside the slowest
+#: rate of the Couette cells (~1e-2): steps are Newton steps, a chord step keeps its factors
+NEWTON_DTAU = 1e8
+MAX_DTAU = 1e14
 
 
 @njit(cache=True)
@@ -41,7 +45,7 @@ def _deinterleave(v, order, out):
 
 @njit(cache=True)
 def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weights, target,
-        stencil, order, complements, exact_field, tol, floor_tol, max_iter, dtau, max_step,
+        stencil, reach, order, complements, exact_field, tol, floor_tol, max_iter, dtau, max_step,
         history):
     """Steady state of R(y) = 0 from ``y`` (updated in place).
 
@@ -50,7 +54,7 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
     """
     nf, nc = y.shape
     n = nf * nc
-    bw = nf * (stencil + 1) - 1
+    bw = nf * (reach + 1) - 1
     bordered = cfield >= 0
     central = nc > CENTRAL_CELLS
     jac = np.empty((2 * bw + 1, n))
@@ -76,7 +80,8 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
 
     def jacobian(v):
         banded_jacobian(rates, block, a, b, c, w, v, res, kinds, scale, upper, tscale, cfield,
-                        weights, target, stencil, order, complements, exact_field, central, jac)
+                        weights, target, stencil, reach, order, complements, exact_field, central,
+                        jac)
         if bordered:
             constraint_row(v, kinds, scale, upper, cfield, weights, target, nf, row)
 
@@ -102,12 +107,14 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
     jac_at_start = True  # the Jacobian was taken at the start of this step
     chord = False  # the last step went fast: start the next with its Jacobian
     best, stall = norm, 0
+    lu_jacobians, lu_dtau, lu_denom = 0, 0.0, 1.0  # what the factors in lu are of
     for iteration in range(1, max_iter + 1):
         stalled = False
         if stall >= STALL and norm < floor_tol:
             jacobians += 1
             jac_at_start = True
             stalled = newton_size() < STEP_TOL
+            lu_jacobians = 0
         if not stalled and stall >= STALL:
             stall = 0
         if norm < tol or stalled:
@@ -127,16 +134,20 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
                     if inner == 1 and (jac_at_start or chord):
                         exact = jac_at_start
                         stale = not exact
+                        if lu_jacobians == jacobians and NEWTON_DTAU <= lu_dtau <= dtau:
+                            have_lu, denom = True, lu_denom  # Newton steps: same factors
                     else:
                         jacobian(y)
                         jacobians += 1
                         exact, jac_at_start = True, inner == 1
+                if factored and not have_lu:
                     for i in range(2 * bw + 1):
                         for j in range(n):
                             mat[i, j] = -jac[i, j]
                     for j in range(n):
                         mat[bw, j] += 1.0 / dtau
                     denom = banded.factor(mat, bw, row, bordered, lu, piv, z)
+                    lu_jacobians, lu_dtau, lu_denom = jacobians, dtau, denom
                     if denom == 0.0 and exact:
                         break
                     have_lu = denom != 0.0
@@ -177,6 +188,7 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
                 norm = evaluate(y)
                 if norm < floor_tol:
                     jacobians += 1
+                    lu_jacobians = 0
                     if newton_size() < STEP_TOL:
                         return STALLED, iteration - 1, jacobians, norm
                 return COLLAPSED, iteration - 1, jacobians, norm
@@ -190,5 +202,5 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
         best = min(best, norm)
         history[iteration] = norm
         work = inner - 2 if stale else inner  # a chord start costs about two passes
-        dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), 1e14)
+        dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), MAX_DTAU)
     return MAX_ITER, max_iter, jacobians, norm

@@ -11,10 +11,12 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from ._ptc import NEWTON_DTAU
 from .steady import SteadyResult, SteadyStateError, solve_steady
 
 #: pseudo time step of a warm start: close to the solution, go straight to Newton
 WARM_DTAU = 1e3
+__all__ = ["NEWTON_DTAU", "WARM_DTAU", "combined", "homotopy", "interpolate", "refine", "sweep"]
 
 
 def sweep(

@@ -73,15 +73,17 @@ class SteadyResult:
         return x if self.problem.template is None else x.reshape(self.problem.template.data.shape)
 
 
-#: orders of the steady residual: the PDE's rates, or its high-order steady residual
-ORDERS = (2, 4)
+#: default convergence threshold of max |R|
+TOL = 1e-8
+#: orders of the steady residual: the PDE's rates, or its high-order steady residuals
+ORDERS = (2, 4, 6)
 
 
 def _kernels(pde, state, order: int) -> tuple:
     """``(rates, args)``: the compiled rate function (:data:`._compiled.RATES`) and its
     four array arguments, for a granpde PDE or any py-pde PDE."""
-    if order == 4:
-        func, args = pde.high_order_kernel()
+    if order > 2:
+        func, args = pde.high_order_kernel(order)
         return _compiled.rates_cfunc(func), args
     if hasattr(pde, "rate_kernel"):
         func, args = pde.rate_kernel()
@@ -99,13 +101,15 @@ class SteadyProblem:
 
     def __init__(self, pde, state=None, spec: SteadySpec | None = None, order: int = 2):
         """``state`` (a template of the unknowns' layout) may be omitted for granpde's
-        own PDEs, which build states with ``state_from_arrays``. ``order=4`` solves the
-        PDE's fourth-order steady residual (``high_order_kernel()``) instead of its rates."""
+        own PDEs, which build states with ``state_from_arrays``. ``order`` 4 or 6 solves
+        the PDE's steady residual of that order (``high_order_kernel(order)``) instead of
+        its rates."""
         if order not in ORDERS:
             msg = f"order must be one of {ORDERS}, got {order!r}"
             raise ValueError(msg)
-        if order == 4 and not hasattr(pde, "high_order_kernel"):
-            msg = f"order=4 needs a PDE with a high_order_kernel(); {type(pde).__name__} has none"
+        if order > 2 and not hasattr(pde, "high_order_kernel"):
+            msg = (f"order={order} needs a PDE with a high_order_kernel(); "
+                   f"{type(pde).__name__} has none")
             raise ValueError(msg)
         if state is None and not hasattr(pde, "state_from_arrays"):
             msg = "the steady solver needs a state of this PDE"
@@ -116,8 +120,14 @@ class SteadyProblem:
             msg = "the steady solver handles scalar fields or collections of them on 1-D grids"
             raise ValueError(msg)
         self.pde = pde
-        self.spec = spec or (pde.steady_spec(order=order) if order == 4 else pde.steady_spec()
+        self.spec = spec or (pde.steady_spec(order=order) if order > 2 else pde.steady_spec()
                              if hasattr(pde, "steady_spec") else SteadySpec.default(state))
+        stencil = self.spec.stencil
+        self.reach = stencil if self.spec.reach is None else self.spec.reach
+        if not stencil <= self.reach <= 2 * stencil:
+            msg = f"reach must lie in [stencil, 2 stencil] = [{stencil}, {2 * stencil}], got " \
+                  f"{self.reach}"
+            raise ValueError(msg)
         self.labels = [f.name for f in self.spec.fields]
         self.transforms = Transforms(self.spec)
         self.rates, self.args = _kernels(pde, state, order)
@@ -139,7 +149,7 @@ class SteadyProblem:
             self.order = [i for i in range(nf) if i != self.cfield] + [self.cfield]
         self.weights = np.ascontiguousarray(self.weights, dtype=float)
         self.order_array = np.array(self.order)
-        self.bw = nf * (self.spec.stencil + 1) - 1
+        self.bw = nf * (self.reach + 1) - 1
         self.scaled = np.empty(self.shape)
         self.complements = int(np.sum(self.kinds == _compiled.LOGIT)) if self.spec.complements \
             else 0
@@ -172,7 +182,8 @@ class SteadyProblem:
         differences."""
         ab = np.empty((2 * self.bw + 1, y.size))
         _compiled.banded_jacobian(self.rates, self.block, *self.args, np.ascontiguousarray(y),
-                                  r0, *self._common(), self.spec.stencil, self.order_array,
+                                  r0, *self._common(), self.spec.stencil, self.reach,
+                                  self.order_array,
                                   self.complements, self.exact_field, central, ab)
         return ab
 
@@ -181,7 +192,7 @@ class SteadyProblem:
         jacobians, residual, history)``."""
         history = np.full(max_iter + 1, np.nan)
         status, iterations, jacobians, norm = _ptc.ptc(
-            self.rates, self.block, *self.args, y, *self._common(), self.spec.stencil,
+            self.rates, self.block, *self.args, y, *self._common(), self.spec.stencil, self.reach,
             self.order_array, self.complements, self.exact_field, tol, floor_tol, max_iter,
             dtau, max_step, history)
         return status, iterations, jacobians, norm, [float(v) for v in history[:iterations + 1]]
@@ -203,7 +214,7 @@ def solve_steady(
     pde,
     state=None,
     *,
-    tol: float = 1e-8,
+    tol: float = TOL,
     max_iter: int = 300,
     dtau: float = 1e-1,
     max_step: float = 2.0,
@@ -231,8 +242,8 @@ def solve_steady(
         unknowns: start from these transformed unknowns (``SteadyResult.unknowns``
             of an earlier solve, shape (fields, cells)) instead of ``state``;
             they keep packing gaps that the field values round away.
-        order: 2, the PDE's own rates; 4, its fourth-order steady residual
-            (``pde.high_order_kernel()``; best started from a second-order
+        order: 2, the PDE's own rates; 4 or 6, its steady residual of that order
+            (``pde.high_order_kernel(order)``; best started from a second-order
             solution, as :func:`~granpde.analysis.couette.solve_couette` does).
 
     Raises:

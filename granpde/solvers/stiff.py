@@ -32,7 +32,7 @@ def _linear_spec(pde, state) -> SteadySpec:
     for f, data in zip(base.fields, state.data, strict=True):
         scale = f.scale if f.transform == "identity" else float(np.max(np.abs(data))) or 1.0
         fields.append(FieldSpec(f.name, scale=scale))
-    return SteadySpec(tuple(fields), time_scale=1.0, stencil=base.stencil)
+    return SteadySpec(tuple(fields), time_scale=1.0, stencil=base.stencil, reach=base.reach)
 
 
 def _bounds(pde, state):

@@ -136,11 +136,14 @@ def test_spin_up_reaches_the_steady_state():
     assert r.balances[0]["inventory"] < 1e-13
 
 
-def test_fourth_order_on_a_hard_case_and_not_on_friction():
-    r = suite.run_fourth(cases.get("inelastic"))  # T falls 4 decades across the gap
+@pytest.mark.parametrize(("order", "cells", "low", "high"), [(4, None, 3.5, 4.5),
+                                                           (6, 64, 5.5, 7.0)])
+def test_high_orders_on_a_hard_case_and_not_on_friction(order, cells, low, high):
+    # T falls 4 decades across the gap
+    r = suite.run_high_order(cases.get("inelastic"), order, cells=cells)
     assert r["status"] == "converged", r["message"]
-    assert 3.5 < r["order"] < 4.5
+    assert low < r["order"] < high
     assert r["physical"]
     assert r["torque"] < 1e-9
     friction = next(c for c in cases.CASES.values() if c.family == "ktgf_friction")
-    assert suite.run_fourth(friction) == {"status": "n/a"}
+    assert suite.run_high_order(friction, order) == {"status": "n/a"}

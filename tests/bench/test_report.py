@@ -22,7 +22,7 @@ def tiny_config() -> wp.Config:
         stepper_families=("ktgf",), pypde_families=(), cap=5.0, bvp_tols=(1e-3,),
         bvp_max_nodes=2000, bvp_families=("ktgf",), exact=("dense_limit",),
         exact_sizes=(32, 64), fourth_sizes=(32, 64, 128), fourth_ref_sizes=(32, 64, 128),
-        sweep_cells=32)
+        sixth_sizes=(32, 64), sixth_ref_sizes=(32, 64, 128), sweep_cells=32)
 
 
 @pytest.fixture(scope="module")
@@ -35,12 +35,17 @@ def test_report_contents(report):
     methods = {p["method"] for p in fam["points"]}
     assert {"granpde steady (warm)", "granpde steady + Richardson",
             "granpde-implicit to steady", "solve_bvp (first guess)",
-            "solve_bvp (guess: granpde N=32)", wp.FOURTH} <= methods
+            "solve_bvp (guess: granpde N=32)", wp.FOURTH, wp.SIXTH} <= methods
     ref = fam["reference"]
-    assert ref["discretisation_order"] == 4  # the reference of a kinetic model
-    assert 3.0 < ref["order"] < 5.0
-    assert 1.0 < ref["second_order"]["order"] < 3.0
-    assert abs(ref["second_order"]["value"] / ref["value"] - 1.0) < 1e-4
+    assert ref["discretisation_order"] == 6  # the reference of a kinetic model
+    assert 5.0 < ref["order"] < 7.0
+    assert 3.0 < ref["checks"]["order_4"]["order"] < 5.0
+    assert 1.0 < ref["checks"]["order_2"]["order"] < 3.0
+    assert abs(ref["checks"]["order_2"]["value"] / ref["value"] - 1.0) < 1e-4
+    assert abs(ref["checks"]["order_4"]["value"] / ref["value"] - 1.0) < 1e-7
+    sixth = sorted((p["extra"]["cells"], p["error"]) for p in fam["points"]
+                   if p["method"] == wp.SIXTH)
+    assert sixth[1][1] < sixth[0][1] / 32
     fourth = sorted((p["extra"]["cells"], p["error"]) for p in fam["points"]
                     if p["method"] == wp.FOURTH)
     steady = dict((p["extra"]["cells"], p["error"]) for p in fam["points"]
@@ -77,7 +82,8 @@ def test_write_outputs(report, tmp_path):
     assert "| family | steady N=256 warm [s]" in md
     assert "granpde steady (warm)" in md
     assert "solve_bvp seeded by granpde N=32" in md
-    assert "Second-order check: Reference tau_i" in md
+    assert "Check, order 2: Reference tau_i" in md
+    assert "| 6th order N=128 [s] |" in md
 
 
 def test_speedups_pick_the_cheapest_granpde_grid_as_accurate():

@@ -132,18 +132,20 @@ def test_gallery_scene_solves(tmp_path, capsys):
     assert "Couette cell, divergence model" in capsys.readouterr().out
 
 
-def test_fourth_order_from_the_scene_file(tmp_path):
+def test_high_orders_from_the_scene_file(tmp_path):
     results = {}
-    for order in (2, 4):
+    for order in (2, 4, 6):
         out = tmp_path / f"order{order}.json"
         scene = write_scene(tmp_path, numerics_extra=f"order = {order}")
         assert cli.main(["solve", str(scene), "--json", str(out)]) == 0
         results[order] = json.loads(out.read_text())
-    assert results[4]["order"] == 4
-    assert results[4]["mean_fill"] == pytest.approx(0.55, rel=1e-12)
-    # the 64-cell second-order error (~1e-3) against a fourth-order solve far more accurate
-    ratio = results[2]["shear_stress_inner"] / results[4]["shear_stress_inner"]
-    assert 1e-5 < abs(ratio - 1.0) < 1e-2
+    for order in (4, 6):
+        assert results[order]["order"] == order
+        assert results[order]["mean_fill"] == pytest.approx(0.55, rel=1e-12)
+    # the 64-cell second-order error (~1e-3) against high-order solves far more accurate
+    tau = {order: r["shear_stress_inner"] for order, r in results.items()}
+    assert 1e-5 < abs(tau[2] / tau[6] - 1.0) < 1e-2
+    assert abs(tau[4] / tau[6] - 1.0) < 1e-3 * abs(tau[2] / tau[6] - 1.0)
 
 
 def test_omega_drive_equals_wall_speed(tmp_path):
@@ -182,7 +184,7 @@ BAD_SCENES = [
     ({"wall_extra": "roughness = 1"}, "roughness"),
     ({"wall_extra": "value = 1.0"}, "value"),
     ({"numerics_extra": "tolerance = 1e-8"}, "tolerance"),
-    ({"numerics_extra": "order = 3"}, "order must be one of (2, 4), got 3"),
+    ({"numerics_extra": "order = 3"}, "order must be one of (2, 4, 6), got 3"),
     ({"radial": "nope"}, "unknown radial closure 'nope'"),
     ({"model_extra": "[extra]"}, "unknown key"),
     ({"model_extra": "beta = ["}, "not valid TOML"),

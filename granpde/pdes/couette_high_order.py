@@ -1,0 +1,419 @@
+r"""High-order (fourth- and sixth-order) steady residuals of the Couette cell.
+
+The unknowns of :mod:`.couette_kernel` are read as point values at the cell
+centres, and each wall is one more point: its prescribed value (no-slip
+angular velocity, fixed temperature, outlet pressure, a Johnson-Jackson
+wall's solved slip) or the cells' extrapolation of degree ``order - 1``.
+For an even ``order`` p with ``s = p/2``:
+
+- face values and derivatives of :math:`\log T`,
+  :math:`\operatorname{logit}(\nu/\nu_{max})`, :math:`u/r` and :math:`p` come
+  from Lagrange stencils: the p nearest cells inside, and the wall with cells
+  ``0..p-1`` for the s faces next to a wall;
+- the energy source :math:`r(\Gamma - \mu\dot\gamma^2)` is averaged over each
+  cell with s Gauss-Legendre points, where the fields are interpolated from
+  the cell and its s neighbours on each side (the wall window next to a wall).
+
+Every flux difference and cell average is then :math:`O(h^p)` accurate inside
+and :math:`O(h^{p-1})` in the s cells next to a wall, which keeps the
+solution's error :math:`O(h^p)`. A cell's residual depends on s cells on each
+side (p - 1 next to a wall: :attr:`SteadySpec.reach`), so the coloured
+Jacobian takes ``3 (p + 1)`` residual evaluations. The torque, solids flux
+and heat flux stay in conservative form (the torque is the same on all faces
+of a steady state, the heat the walls take in is :math:`h\sum_i \bar S_i`),
+and the inventory is the matching quadrature, :func:`fill_weights`.
+
+The functions have the signature and outputs of the second-order kernel
+(``fluxes(data, faces, walls, r_c, r_f, par, memo)`` and ``rates``, with a memo
+of their own), so the steady solver takes ``rates`` as it takes the PDE's
+(``solve_steady(..., order=p)``): Newton with its coloured finite-difference
+Jacobian, from the second-order solution (a deferred correction with the
+second-order Jacobian converges at only ~0.8 per sweep: the wall closures of
+the orders differ too much). Its steady state is all it is for; the PDE's
+time evolution stays second order.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ..scenes.couette import JJ_FACTOR, Couette
+from .couette_kernel import ingredients, memo_holds, packing_gaps, structure
+
+#: orders of the high-order residuals
+HIGH_ORDERS = (4, 6)
+
+
+def lagrange_weights(points, x0: float, derivative: int) -> np.ndarray:
+    """Weights ``w`` with ``sum(w * f(points))`` = f (0) or f' (1) at ``x0``, exact for
+    polynomials of degree ``len(points) - 1`` (points in units of the cell width)."""
+    pts = np.asarray(points, dtype=float) - x0
+    m = pts.size
+    vander = np.vander(pts, m, increasing=True).T  # row k: pts**k
+    rhs = np.zeros(m)
+    rhs[derivative] = math.factorial(derivative)
+    return np.linalg.solve(vander, rhs)
+
+
+class Stencils(NamedTuple):
+    """The weights of one order p = 2 s (positions in cell widths from the inner wall:
+    the wall at 0, cell j at j + 1/2; the outer wall mirrors them)."""
+
+    order: int
+    near: np.ndarray  # the wall window: the wall and cells 0..p-1
+    extrapolate: np.ndarray  # (p,): wall value from cells 0..p-1
+    v_near: np.ndarray  # (s, p+1): value at faces 0..s-1 from the wall window (row 0 unused)
+    d_near: np.ndarray  # (s, p+1): derivative there
+    v_face: np.ndarray  # (p,): value at an inner face k from cells k-s..k+s-1
+    d_face: np.ndarray  # (p,)
+    gauss: np.ndarray  # (s,): Gauss points, from the cell centre
+    gauss_weights: np.ndarray  # (s,): summing to 1
+    gv: np.ndarray  # (s, p+1): values at the Gauss points of a cell from cells i-s..i+s
+    gd: np.ndarray  # (s, p+1): derivatives there
+    gv_near: np.ndarray  # (s, s, p+1): cells 0..s-1 from the wall window
+    gd_near: np.ndarray  # (s, s, p+1)
+
+
+@lru_cache
+def stencils(order: int) -> Stencils:
+    """The :class:`Stencils` of ``order`` (one of :data:`HIGH_ORDERS`)."""
+    if order not in HIGH_ORDERS:
+        msg = f"order must be one of {HIGH_ORDERS}, got {order!r}"
+        raise ValueError(msg)
+    s = order // 2
+    near = np.concatenate([[0.0], np.arange(order) + 0.5])
+    inner = np.arange(-s, s) + 0.5
+    cell = np.arange(-s, s + 1, dtype=float)
+    x, w = np.polynomial.legendre.leggauss(s)
+    gauss, weights = 0.5 * x, 0.5 * w
+
+    def table(points, positions, derivative):
+        return np.array([lagrange_weights(points, x0, derivative) for x0 in positions])
+
+    out = Stencils(
+        order, near, lagrange_weights(near[1:], 0.0, 0),
+        table(near, range(s), 0), table(near, range(s), 1),
+        lagrange_weights(inner, 0.0, 0), lagrange_weights(inner, 0.0, 1),
+        gauss, weights, table(cell, gauss, 0), table(cell, gauss, 1),
+        np.array([table(near, i + 0.5 + gauss, 0) for i in range(s)]),
+        np.array([table(near, i + 0.5 + gauss, 1) for i in range(s)]))
+    for a in out[1:]:
+        a.setflags(write=False)
+    return out
+
+
+def min_cells(order: int) -> int:
+    """The fewest cells the stencils of ``order`` fit in (two wall windows)."""
+    return 2 * order
+
+
+@njit(cache=True)
+def face_values(e, v_near, v_face, out):
+    """Values at the inner faces 1..n-1 (into ``out[1:n]``) of the extended points ``e``
+    (wall, n cells, wall)."""
+    n = e.size - 2
+    s = v_near.shape[0]
+    for k in range(s, n - s + 1):
+        out[k] = 0.0
+    for j in range(v_face.size):  # inner faces: k-s..k+s-1, contiguous in k
+        w = v_face[j]
+        for k in range(s, n - s + 1):
+            out[k] += w * e[k - s + 1 + j]
+    for k in range(1, s):  # next to the walls: the wall windows
+        a, b = 0.0, 0.0
+        for j in range(v_near.shape[1]):
+            a += v_near[k, j] * e[j]
+            b += v_near[k, j] * e[n + 1 - j]
+        out[k], out[n - k] = a, b
+
+
+@njit(cache=True)
+def face_slopes(e, h, d_near, d_face, out):
+    """Derivatives at the faces 0..n (into ``out``) of the extended points ``e``."""
+    n = e.size - 2
+    s = d_near.shape[0]
+    for k in range(s, n - s + 1):
+        out[k] = 0.0
+    for j in range(d_face.size):
+        w = d_face[j] / h
+        for k in range(s, n - s + 1):
+            out[k] += w * e[k - s + 1 + j]
+    for k in range(s):
+        a, b = 0.0, 0.0
+        for j in range(d_near.shape[1]):
+            a += d_near[k, j] * e[j]
+            b += d_near[k, j] * e[n + 1 - j]
+        out[k], out[n - k] = a / h, -b / h
+
+
+@njit(cache=True)
+def gauss_values(e, w_near, w, odd, out):
+    """Values (``odd`` False) or derivatives times h (``odd`` True) of the extended points
+    ``e`` at the Gauss points of the cells (into ``out``, shape (n, s))."""
+    n = e.size - 2
+    s = w.shape[0]
+    for g in range(s):
+        for i in range(s, n - s):
+            out[i, g] = 0.0
+        for j in range(w.shape[1]):  # inner cells: i-s..i+s, contiguous in i
+            c = w[g, j]
+            for i in range(s, n - s):
+                out[i, g] += c * e[i - s + 1 + j]
+    sign = -1.0 if odd else 1.0
+    for i in range(s):
+        for g in range(s):
+            a, b = 0.0, 0.0
+            for j in range(w_near.shape[2]):
+                a += w_near[i, g, j] * e[j]
+                b += w_near[i, g, j] * e[n + 1 - j]
+            out[i, g] = a
+            out[n - 1 - i, s - 1 - g] = sign * b
+
+
+@njit(cache=True)
+def extrapolate(e, side, weights):
+    """The cells of ``e`` extrapolated to wall ``side`` (0 inner, 1 outer)."""
+    n = e.size - 2
+    total = 0.0
+    for j in range(weights.size):
+        total += weights[j] * (e[1 + j] if side == 0 else e[n - j])
+    return total
+
+
+@njit(cache=True)
+def _from_logit(z, nu_max):
+    """nu and nu_max - nu from z = logit(nu/nu_max), each to full precision."""
+    q = math.exp(-abs(z))
+    small, large = nu_max * q / (1.0 + q), nu_max / (1.0 + q)
+    return (large, small) if z > 0.0 else (small, large)
+
+
+def gauss_radii(scene: Couette, order: int) -> np.ndarray:
+    """Radii of the Gauss points, (cells, s)."""
+    st = stencils(order)
+    h = scene.gap / scene.cells
+    centres = scene.r_inner + h * (np.arange(scene.cells) + 0.5)
+    return centres[:, None] + h * st.gauss[None, :]
+
+
+def fill_weights(scene: Couette, order: int = 4) -> np.ndarray:
+    """Weights of the inventory at ``order``: ``w @ nu`` is the mean fraction (the Gauss
+    quadrature of nu r over each cell, nu interpolated as the source is, the walls
+    extrapolated)."""
+    st = stencils(order)
+    n, s = scene.cells, order // 2
+    h = scene.gap / n
+    coef = h * st.gauss_weights[None, :] * gauss_radii(scene, order)  # (n, s)
+    ext = np.zeros(n + 2)  # weights on the extended points
+    for j in range(order + 1):  # inner cells s..n-1-s: window cells i-s..i+s
+        ext[1 + j: n - 2 * s + 1 + j] += coef[s:n - s] @ st.gv[:, j]
+    for i in range(s):
+        ext[:order + 1] += coef[i] @ st.gv_near[i]
+        ext[n + 1 - order:][::-1] += coef[n - 1 - i][::-1] @ st.gv_near[i]
+    cols = ext[1:-1].copy()
+    cols[:order] += ext[0] * st.extrapolate
+    cols[n - order:] += ext[-1] * st.extrapolate[::-1]
+    return cols / (0.5 * (scene.r_outer**2 - scene.r_inner**2))
+
+
+def memo_size(cells: int, order: int = 4) -> int:
+    """Length of the coefficient memo of the residual of ``order`` on ``cells`` cells."""
+    return 8 * (2 * cells + 2 + cells * (order // 2))
+
+
+_CACHE: dict[tuple, tuple] = {}
+
+
+def compile_high_order(scene: Couette, order: int = 4) -> tuple:
+    """``(fluxes, rates)`` of the residual of ``order`` (shared by scenes of one
+    structure; the grid needs :func:`min_cells` cells)."""
+    st = stencils(order)
+    if scene.cells < min_cells(order):
+        msg = f"order={order} needs cells >= {min_cells(order)}, got {scene.cells}"
+        raise ValueError(msg)
+    key = (structure(scene), order)
+    if key not in _CACHE:
+        _CACHE[key] = _build(scene, st)
+    return _CACHE[key]
+
+
+def _build(scene: Couette, st: Stencils):
+    ing = ingredients(scene)
+    local, nu_max, muf, outlet, wall_shear_rate = (ing.local, ing.nu_max, ing.muf, ing.outlet,
+                                                    ing.wall_shear_rate)
+    (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = ing.walls
+    order = st.order
+    s = order // 2
+    ex, v_near, d_near, v_face, d_face = (st.extrapolate, st.v_near, st.d_near, st.v_face,
+                                          st.d_face)
+    gv, gd, gv_near, gd_near = st.gv, st.gd, st.gv_near, st.gd_near
+    gw, gx = st.gauss_weights, st.gauss
+    d_wall = st.d_near[0]
+
+    @njit
+    def coefficient_tables(nu, gap, memo):
+        """``local`` at the cells (rows 1..n), faces 0..n (rows n+1..2n+1) and Gauss
+        points (rows 2n+2 + s i + g), interpolated and extrapolated in logit nu: (nu,
+        gap, g0, F_p, F_mu, F_kappa, F_gamma, p_f), kept in ``memo`` and reused while the
+        cells' nu and gaps are unchanged (the finite-difference columns of u and T)."""
+        n = nu.size
+        rows = 2 * n + 2 + s * n
+        if memo.size != 8 * rows:
+            memo = np.zeros(8 * rows)
+        m = memo.reshape((rows, 8))
+        if memo_holds(m, nu, gap):
+            return m
+        z = np.empty(n + 2)  # logit nu on the extended points
+        for i in range(n):
+            z[i + 1] = math.log(nu[i] / gap[i])
+        z[0], z[n + 1] = extrapolate(z, 0, ex), extrapolate(z, 1, ex)
+        zf = np.empty(n + 1)
+        face_values(z, v_near, v_face, zf)
+        zf[0], zf[n] = z[0], z[n + 1]
+        zg = np.empty((n, s))
+        gauss_values(z, gv_near, gv, False, zg)
+        for row in range(1, rows):
+            if row <= n:
+                a, b = nu[row - 1], gap[row - 1]
+            elif row <= 2 * n + 1:
+                a, b = _from_logit(zf[row - n - 1], nu_max)
+            else:
+                i, g = divmod(row - 2 * n - 2, s)
+                a, b = _from_logit(zg[i, g], nu_max)
+            c = local(a, b)
+            m[row, 0], m[row, 1] = a, b
+            for j in range(6):
+                m[row, 2 + j] = c[j]
+        m[0, 0] = 1.0
+        return m
+
+    @njit
+    def fluxes(data, faces, walls, r_c, r_f, par, memo):
+        h, rho, d, u_in, u_out, cen, c_m, p_out = (par[0], par[1], par[2], par[3], par[4],
+                                                  par[5], par[6], par[7])
+        muf_par = par[14:]
+        u, T, nu = data[0], data[1], data[2]
+        gap = packing_gaps(data, nu_max)
+        n = u.size
+        G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
+        # extended points (index 0 and n+1: the walls) of log T, u/r and p
+        lt, om, p = np.empty(n + 2), np.empty(n + 2), np.empty(n + 2)
+        for i in range(n):
+            lt[i + 1] = math.log(T[i])
+            om[i + 1] = u[i] / r_c[i]
+        lt[0] = math.log(par[8]) if fix_i else extrapolate(lt, 0, ex)
+        lt[n + 1] = math.log(par[11]) if fix_o else extrapolate(lt, 1, ex)
+        tab = coefficient_tables(nu, gap, memo)
+        for i in range(n):
+            p[i + 1] = rho * T[i] * tab[1 + i, 3] + tab[1 + i, 7]
+        for side in range(2):
+            e, row = (0, n + 1) if side == 0 else (n + 1, 2 * n + 1)
+            tw = math.exp(lt[e])
+            p[e] = p_out if side == 1 and outlet else rho * tw * tab[row, 3] + tab[row, 7]
+            walls[4 * side + 1] = tw
+            walls[4 * side + 2] = tab[row, 0]
+            walls[4 * side + 3] = tab[row, 1]
+        # wall angular velocity: prescribed, or the Johnson-Jackson slip it takes
+        for side in range(2):
+            e, k, sgn = (0, 0, 1.0) if side == 0 else (n + 1, n, -1.0)
+            slip = slip_i if side == 0 else slip_o
+            u_wall = u_in if side == 0 else u_out
+            tw = walls[4 * side + 1]
+            row = n + 1 + k
+            om[e] = u_wall / r_f[k]
+            walls[4 * side] = 0.0
+            if slip:
+                k_jj = JJ_FACTOR * (par[9] if side == 0 else par[12]) * rho * tab[row, 0] * tab[
+                    row, 2] * math.sqrt(tw) / (6.0 * nu_max)
+                a0 = sgn * d_wall[0]  # rate = r (a0 om_w + rest) / h, a0 < 0 inner, > 0 outer
+                rest = 0.0
+                for j in range(1, order + 1):
+                    rest += sgn * d_wall[j] * om[j if side == 0 else n + 1 - j]
+                mu = rho * d * math.sqrt(tw) * tab[row, 4]
+                s_w = (r_f[k] * rest / -a0 - u_wall) if side == 0 else (
+                    u_wall + r_f[k] * rest / a0)
+                rate = wall_shear_rate(k_jj, s_w, mu, tab[row, 7], k_jj * h / abs(a0), muf_par)
+                om[e] = (rate * h / r_f[k] - rest) / a0
+                walls[4 * side] = abs(r_f[k] * om[e] - u_wall)
+        # face values and derivatives
+        ltf, omf = np.empty(n + 1), np.empty(n + 1)
+        face_values(lt, v_near, v_face, ltf)
+        face_values(om, v_near, v_face, omf)
+        omf[0], omf[n] = om[0], om[n + 1]
+        dlt, dom, dp = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+        face_slopes(lt, h, d_near, d_face, dlt)
+        face_slopes(om, h, d_near, d_face, dom)
+        face_slopes(p, h, d_near, d_face, dp)
+        for k in range(n + 1):
+            row = n + 1 + k
+            nf = tab[row, 0]
+            wall = k == 0 or k == n
+            tf = walls[1 if k == 0 else 5] if wall else math.exp(ltf[k])
+            rate = r_f[k] * dom[k]
+            sq = math.sqrt(tf)
+            mu = rho * d * sq * tab[row, 4]
+            tau_f = muf(tab[row, 7], rate, muf_par) * rate
+            G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
+            W[k] = mu * rate * rate
+            fw[k] = tau_f * rate
+            gam[k] = rate
+            kappa = rho * d * sq * tab[row, 5]
+            J[k] = 0.0
+            if not wall or (k == n and outlet):
+                uf = r_f[k] * omf[k]
+                mob = c_m * d / math.sqrt(rho * 0.5 * (p[k] + p[k + 1]))
+                J[k] = -r_f[k] * nf * mob * (dp[k] - cen * rho * nf * uf * uf / r_f[k])
+            if not wall:
+                Q[k] = r_f[k] * kappa * tf * dlt[k]
+                continue
+            side = 0 if k == 0 else 1
+            fix, jjt = (fix_i, jjt_i) if side == 0 else (fix_o, jjt_o)
+            if fix:
+                Q[k] = r_f[k] * kappa * tf * dlt[k]
+            elif jjt:
+                spec, loss = (par[9], par[10]) if side == 0 else (par[12], par[13])
+                slip = slip_i if side == 0 else slip_o
+                g0 = tab[row, 2]
+                k_jj = JJ_FACTOR * spec * rho * nf * g0 * sq / (6.0 * nu_max)
+                u_slip = walls[4 * side]
+                q_in = (k_jj * u_slip * u_slip if slip else 0.0) - JJ_FACTOR * loss * rho * nf * \
+                    g0 * tf * sq / (4.0 * nu_max)
+                Q[k] = (-1.0 if side == 0 else 1.0) * r_f[k] * q_in
+            else:
+                Q[k] = 0.0
+        pressure = p[1:n + 1].copy()
+        return pressure, tab, om, lt
+
+    @njit
+    def rates(data, out, r_c, r_f, par, memo):
+        h, rho, d = par[0], par[1], par[2]
+        n = data.shape[1]
+        faces = np.empty((6, n + 1))
+        walls = np.empty(8)
+        _, tab, om, lt = fluxes(data, faces, walls, r_c, r_f, par, memo)
+        nu = data[2]
+        ltg, domg = np.empty((n, s)), np.empty((n, s))
+        gauss_values(lt, gv_near, gv, False, ltg)
+        gauss_values(om, gd_near, gd, True, domg)
+        for i in range(n):
+            # Gauss average of r (dissipation - kinetic-collisional shear heating)
+            source = 0.0
+            for g in range(s):
+                row = 2 * n + 2 + s * i + g
+                r_g = r_c[i] + gx[g] * h
+                t_g = math.exp(ltg[i, g])
+                sq = math.sqrt(t_g)
+                rate = r_g * domg[i, g] / h
+                mu = rho * d * sq * tab[row, 4]
+                source += gw[g] * r_g * (rho * t_g * sq * tab[row, 6] / d - mu * rate * rate)
+            out[0, i] = (faces[0, i + 1] - faces[0, i]) / (r_c[i] ** 2 * h * rho * nu[i])
+            out[1, i] = ((faces[2, i + 1] - faces[2, i]) / h - source) / (
+                1.5 * rho * nu[i] * r_c[i])
+            out[2, i] = -(faces[3, i + 1] - faces[3, i]) / (r_c[i] * h)
+
+    return fluxes, rates
