@@ -193,7 +193,7 @@ def _compile(scene: Couette) -> tuple:
 
 
 class Ingredients(NamedTuple):
-    """What a kernel of a scene is compiled from (the second- and fourth-order ones)."""
+    """What a kernel of a scene is compiled from (the second- and high-order ones)."""
 
     local: object  # the model's local(nu, gap) closure bundle
     nu_max: float

@@ -22,6 +22,15 @@ def test_three_grids_recover_value_and_order(value, coeff, order):
     assert ext["value"] == pytest.approx(value, abs=1e-9 * (1 + abs(coeff)))
 
 
+@pytest.mark.parametrize("noise", [(1e-13, -2e-13), (3e-13, 2.9e-13), (-1e-13, 4e-13)])
+def test_round_off_values_get_at_least_their_last_difference_as_uncertainty(noise):
+    # values that differ by noise show no order near the formal one
+    vals = [264.0, 264.0 + noise[0], 264.0 + noise[1]]
+    ext = richardson(vals, [256, 512, 1024], formal=6)
+    assert not abs(ext["order"] - 6.0) < 1.0
+    assert ext["uncertainty"] >= abs(vals[2] - vals[1])
+
+
 def test_two_grids_assume_second_order():
     ext = richardson([3.0 + 0.7, 3.0 + 0.7 / 4], [32, 64])
     assert np.isnan(ext["order"])

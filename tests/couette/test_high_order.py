@@ -60,6 +60,29 @@ def test_wall_and_gauss_stencils_are_exact_for_polynomials_of_the_order(order, d
     assert s.extrapolate @ lower(s.near[1:]) == pytest.approx(lower(0.0), abs=1e-9)
 
 
+@pytest.mark.parametrize("order", cf.HIGH_ORDERS)
+@given(data=st.data(), cells=st.integers(12, 40), h=log_uniform(1e-3, 1.0))
+def test_stencil_sweeps_are_exact_for_polynomials_on_a_grid(order, data, cells, h):
+    """face_values, face_slopes and gauss_values on the extended points (walls at 0 and
+    cells, cell j at j + 1/2, in units of h) of a polynomial of degree order - 1."""
+    coeffs = data.draw(st.lists(st.floats(-2.0, 2.0), min_size=order, max_size=order))
+    poly = np.polynomial.Polynomial(coeffs)
+    x = np.concatenate([[0.0], np.arange(cells) + 0.5, [cells]])
+    s = cf.stencils(order)
+    faces, slopes = np.full(cells + 1, np.nan), np.empty(cells + 1)
+    cf.face_values(poly(x), s.v_near, s.v_face, faces)
+    cf.face_slopes(poly(x), h, s.d_near, s.d_face, slopes)
+    k = np.arange(cells + 1.0)
+    np.testing.assert_allclose(faces[1:-1], poly(k[1:-1]), atol=1e-8)
+    np.testing.assert_allclose(slopes * h, poly.deriv()(k), atol=1e-8)
+    at = (np.arange(cells) + 0.5)[:, None] + s.gauss[None, :]
+    values, derivs = np.empty((cells, order // 2)), np.empty((cells, order // 2))
+    cf.gauss_values(poly(x), s.gv_near, s.gv, False, values)
+    cf.gauss_values(poly(x), s.gd_near, s.gd, True, derivs)
+    np.testing.assert_allclose(values, poly(at), atol=1e-8)
+    np.testing.assert_allclose(derivs, poly.deriv()(at), atol=1e-8)
+
+
 def test_stencils_refuse_other_orders_and_too_few_cells():
     with pytest.raises(ValueError, match="order must be one of"):
         cf.stencils(8)
