@@ -91,8 +91,9 @@ def suite_markdown(rows: list[dict]) -> str:
              "successive differences of tau_i; balances: largest relative error over the "
              "grids (torque spread, inventory, global energy). *4th*, *6th*: the fourth- "
              "and sixth-order discretisations (`order=4`, `order=6`, kinetic models without "
-             "friction) on the same grids: status, observed order, torque spread, "
-             "physical.", "",
+             "friction): status, observed order, torque spread, physical; the fourth order "
+             "on the same grids, the sixth on N/4, N/2, N (at least 16 cells: on finer "
+             "grids its differences are round-off).", "",
              "| case | family | fast | expect | status | grids | order | torque | inventory | "
              "energy | physical | time [s] | 4th: status | 4th: order | 4th: torque | "
              "4th: physical | 6th: status | 6th: order | 6th: torque | 6th: physical | "

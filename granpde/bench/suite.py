@@ -25,6 +25,8 @@ from .cases import Case
 
 #: steady-solver options of the suite (a tight tolerance: balances close to ~1e-12)
 SOLVER_OPTIONS = {"tol": 1e-10}
+#: the coarsest first grid of the sixth-order runs
+SIXTH_MIN = 16
 
 
 @dataclass
@@ -109,17 +111,22 @@ def run_case(case: Case, *, cells: int | None = None, refinements: int = 3,
 
 def run_high_order(case: Case, order: int = 4, *, cells: int | None = None,
                    refinements: int = 3, **options) -> dict:
-    """The discretisation of ``order`` 4 or 6 (``solve_couette(..., order=order)``) on the
-    grids of :func:`run_case`: status, tau_i, observed order, torque spread and range
-    check (kinetic models without friction; ``{"status": "n/a"}`` otherwise)."""
+    """The discretisation of ``order`` 4 or 6 (``solve_couette(..., order=order)``) on
+    three grids from ``cells``: status, tau_i, observed order, torque spread and range
+    check (kinetic models without friction; ``{"status": "n/a"}`` otherwise). The grids
+    are those of :func:`run_case` at order 4; at order 6 they start at a quarter of the
+    case's grid (at least :data:`SIXTH_MIN` cells), where its differences still lie above
+    round-off."""
     scene = case.scene(cells or case.cells)
     if case.transient or scene.model.family == "mu_i" or scene.model.has_friction:
         return {"status": "n/a"}
+    if cells is None:
+        cells = case.cells if order == 4 else max(SIXTH_MIN, case.cells // 4)
     options = {**SOLVER_OPTIONS, **options}
     out = {"status": "converged", "cells": [], "tau_inner": [], "torque": 0.0,
            "physical": True, "message": ""}
     for k in range(refinements):
-        n = (cells or case.cells) * 2**k
+        n = cells * 2**k
         out["cells"].append(n)
         try:
             sol = solve_couette(case.scene(n), order=order, **options)

@@ -189,7 +189,7 @@ class CouettePDE(GranularPDEBase):
             ),
             time_scale=s.gap / v,
             stencil=order // 2,
-            reach=order - 1 if order > 2 else 1,
+            reach=high.stencils(order).reach if order > 2 else 1,
             constraint=constraint,
             exact_block=(0, self.kernel.compiled[2]) if s.model.has_friction and order == 2
             else None,

@@ -3,21 +3,22 @@ r"""High-order (fourth- and sixth-order) steady residuals of the Couette cell.
 The unknowns of :mod:`.couette_kernel` are read as point values at the cell
 centres, and each wall is one more point: its prescribed value (no-slip
 angular velocity, fixed temperature, outlet pressure, a Johnson-Jackson
-wall's solved slip) or the cells' extrapolation of degree ``order - 1``.
-For an even ``order`` p with ``s = p/2``:
+wall's solved slip) or the extrapolation of the m cells next to it (m =
+:data:`WALL_CELLS`: p for the fourth order, p + 1 for the sixth). For an even
+``order`` p with ``s = p/2``:
 
 - face values and derivatives of :math:`\log T`,
   :math:`\operatorname{logit}(\nu/\nu_{max})`, :math:`u/r` and :math:`p` come
   from Lagrange stencils: the p nearest cells inside, and the wall with cells
-  ``0..p-1`` for the s faces next to a wall;
+  ``0..m-1`` for the s faces next to a wall;
 - the energy source :math:`r(\Gamma - \mu\dot\gamma^2)` is averaged over each
   cell with s Gauss-Legendre points, where the fields are interpolated from
   the cell and its s neighbours on each side (the wall window next to a wall).
 
 Every flux difference and cell average is then :math:`O(h^p)` accurate inside
-and :math:`O(h^{p-1})` in the s cells next to a wall, which keeps the
+and at least :math:`O(h^{p-1})` in the s cells next to a wall, which keeps the
 solution's error :math:`O(h^p)`. A cell's residual depends on s cells on each
-side (p - 1 next to a wall: :attr:`SteadySpec.reach`), so the coloured
+side (m - 1 next to a wall: :attr:`SteadySpec.reach`), so the coloured
 Jacobian takes ``3 (p + 1)`` residual evaluations. The torque, solids flux
 and heat flux stay in conservative form (the torque is the same on all faces
 of a steady state, the heat the walls take in is :math:`h\sum_i \bar S_i`),
@@ -47,6 +48,9 @@ from .couette_kernel import ingredients, memo_holds, packing_gaps, structure
 
 #: orders of the high-order residuals
 HIGH_ORDERS = (4, 6)
+#: cells of the wall windows: p for order 4 (degree 4 with the wall), p + 1 for order 6
+#: (degree 7: its wall closure, not its interior, set the error on the bench cells)
+WALL_CELLS = {4: 4, 6: 7}
 
 
 def lagrange_weights(points, x0: float, derivative: int) -> np.ndarray:
@@ -65,18 +69,23 @@ class Stencils(NamedTuple):
     the wall at 0, cell j at j + 1/2; the outer wall mirrors them)."""
 
     order: int
-    near: np.ndarray  # the wall window: the wall and cells 0..p-1
-    extrapolate: np.ndarray  # (p,): wall value from cells 0..p-1
-    v_near: np.ndarray  # (s, p+1): value at faces 0..s-1 from the wall window (row 0 unused)
-    d_near: np.ndarray  # (s, p+1): derivative there
+    near: np.ndarray  # the wall window: the wall and cells 0..m-1 (m = WALL_CELLS[order])
+    extrapolate: np.ndarray  # (m,): wall value from cells 0..m-1
+    v_near: np.ndarray  # (s, m+1): value at faces 0..s-1 from the wall window (row 0 unused)
+    d_near: np.ndarray  # (s, m+1): derivative there
     v_face: np.ndarray  # (p,): value at an inner face k from cells k-s..k+s-1
     d_face: np.ndarray  # (p,)
     gauss: np.ndarray  # (s,): Gauss points, from the cell centre
     gauss_weights: np.ndarray  # (s,): summing to 1
     gv: np.ndarray  # (s, p+1): values at the Gauss points of a cell from cells i-s..i+s
     gd: np.ndarray  # (s, p+1): derivatives there
-    gv_near: np.ndarray  # (s, s, p+1): cells 0..s-1 from the wall window
-    gd_near: np.ndarray  # (s, s, p+1)
+    gv_near: np.ndarray  # (s, s, m+1): cells 0..s-1 from the wall window
+    gd_near: np.ndarray  # (s, s, m+1)
+
+    @property
+    def reach(self) -> int:
+        """The farthest cell a residual next to a wall depends on."""
+        return self.near.size - 2
 
 
 @lru_cache
@@ -86,7 +95,7 @@ def stencils(order: int) -> Stencils:
         msg = f"order must be one of {HIGH_ORDERS}, got {order!r}"
         raise ValueError(msg)
     s = order // 2
-    near = np.concatenate([[0.0], np.arange(order) + 0.5])
+    near = np.concatenate([[0.0], np.arange(WALL_CELLS[order]) + 0.5])
     inner = np.arange(-s, s) + 0.5
     cell = np.arange(-s, s + 1, dtype=float)
     x, w = np.polynomial.legendre.leggauss(s)
@@ -212,12 +221,13 @@ def fill_weights(scene: Couette, order: int = 4) -> np.ndarray:
     ext = np.zeros(n + 2)  # weights on the extended points
     for j in range(order + 1):  # inner cells s..n-1-s: window cells i-s..i+s
         ext[1 + j: n - 2 * s + 1 + j] += coef[s:n - s] @ st.gv[:, j]
+    m = st.near.size
     for i in range(s):
-        ext[:order + 1] += coef[i] @ st.gv_near[i]
-        ext[n + 1 - order:][::-1] += coef[n - 1 - i][::-1] @ st.gv_near[i]
+        ext[:m] += coef[i] @ st.gv_near[i]
+        ext[n + 2 - m:][::-1] += coef[n - 1 - i][::-1] @ st.gv_near[i]
     cols = ext[1:-1].copy()
-    cols[:order] += ext[0] * st.extrapolate
-    cols[n - order:] += ext[-1] * st.extrapolate[::-1]
+    cols[:m - 1] += ext[0] * st.extrapolate
+    cols[n + 1 - m:] += ext[-1] * st.extrapolate[::-1]
     return cols / (0.5 * (scene.r_outer**2 - scene.r_inner**2))
 
 
@@ -332,7 +342,7 @@ def _build(scene: Couette, st: Stencils):
                     row, 2] * math.sqrt(tw) / (6.0 * nu_max)
                 a0 = sgn * d_wall[0]  # rate = r (a0 om_w + rest) / h, a0 < 0 inner, > 0 outer
                 rest = 0.0
-                for j in range(1, order + 1):
+                for j in range(1, d_wall.size):
                     rest += sgn * d_wall[j] * om[j if side == 0 else n + 1 - j]
                 mu = rho * d * math.sqrt(tw) * tab[row, 4]
                 s_w = (r_f[k] * rest / -a0 - u_wall) if side == 0 else (

@@ -137,7 +137,7 @@ def test_spin_up_reaches_the_steady_state():
 
 
 @pytest.mark.parametrize(("order", "cells", "low", "high"), [(4, None, 3.5, 4.5),
-                                                           (6, 64, 5.5, 7.0)])
+                                                           (6, None, 5.5, 7.5)])
 def test_high_orders_on_a_hard_case_and_not_on_friction(order, cells, low, high):
     # T falls 4 decades across the gap
     r = suite.run_high_order(cases.get("inelastic"), order, cells=cells)

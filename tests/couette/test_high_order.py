@@ -115,7 +115,7 @@ def _orders(err, sizes):
 
 @pytest.mark.parametrize(("order", "sizes", "first", "low", "high"),
                          [(4, (32, 64, 128), 1e-7, 3.7, 5.0),
-                          (6, (16, 32, 64), 1e-6, 5.3, 7.0)])
+                          (6, (12, 16, 24), 1e-6, 5.3, 7.0)])
 def test_newtonian_converges_at_the_order(order, sizes, first, low, high):
     case = exact.newtonian()
     err = np.abs(_values(case.scene, sizes, order) / case.tau_inner - 1.0)
