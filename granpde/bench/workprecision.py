@@ -679,7 +679,7 @@ def markdown(report: dict) -> str:
               "cold process N=256 [s] | first-call compile [s] | "
               "warm sweep step N=256 [s] | cost exponent k (t ~ N^k, 64..max) | "
               "k, 4th order | k, 6th order |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for fam, data in report["families"].items():
         s = data["summary"]
         g = data["growth"]
