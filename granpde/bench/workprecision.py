@@ -16,6 +16,8 @@ Methods:
   on-disk cache as it is; in the full report also with an empty cache).
 * ``granpde steady + Richardson``: two grids N, 2N, extrapolated at order 2;
   time = both solves.
+* ``granpde steady, 4th order`` / ``6th order``: ``solve_couette(scene, order=4 or
+  6)`` (kinetic models without friction), the fourth order also with Richardson.
 * ``granpde-implicit``: granpde's Newton time stepper, run by py-pde's
   ``solve`` until :class:`~pde.SteadyStateTracker` sees the steady solver's
   residual below its tolerance (:mod:`granpde.bench.steppers`).
@@ -28,8 +30,9 @@ Methods:
   from granpde's 32-cell solution (time included); failures are reported as
   failures.
 
-References: Richardson extrapolation of the three finest steady grids
-(observed order), cross-checked against solve_bvp at its tightest tolerance;
+References: Richardson extrapolation of the three finest grids of the highest order
+(observed order), checked against the lower orders' and against solve_bvp at its
+tightest tolerance;
 the exact solutions of :mod:`granpde.bench.exact` (Newtonian, homogeneous
 shear, planar dense limit) for the same methods where they apply.
 
