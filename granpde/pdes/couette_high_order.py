@@ -44,7 +44,14 @@ import numpy as np
 from numba import njit
 
 from ..scenes.couette import JJ_FACTOR, Couette
-from .couette_kernel import ingredients, memo_holds, packing_gaps, structure
+from .couette_kernel import (
+    flux_parameters,
+    ingredients,
+    memo_holds,
+    packing_gaps,
+    store_coefficients,
+    structure,
+)
 
 #: orders of the high-order residuals
 HIGH_ORDERS = (4, 6)
@@ -295,18 +302,13 @@ def _build(scene: Couette, st: Stencils):
             else:
                 i, g = divmod(row - 2 * n - 2, s)
                 a, b = _from_logit(zg[i, g], nu_max)
-            c = local(a, b)
-            m[row, 0], m[row, 1] = a, b
-            for j in range(6):
-                m[row, 2 + j] = c[j]
+            store_coefficients(m, row, a, b, local(a, b))
         m[0, 0] = 1.0
         return m
 
     @njit
     def fluxes(data, faces, walls, r_c, r_f, par, memo):
-        h, rho, d, u_in, u_out, cen, c_m, p_out = (par[0], par[1], par[2], par[3], par[4],
-                                                  par[5], par[6], par[7])
-        muf_par = par[14:]
+        h, rho, d, u_in, u_out, cen, c_m, p_out, muf_par = flux_parameters(par)
         u, T, nu = data[0], data[1], data[2]
         gap = packing_gaps(data, nu_max)
         n = u.size

@@ -218,6 +218,22 @@ def ingredients(scene: Couette) -> Ingredients:
 
 
 @njit(cache=True)
+def flux_parameters(par):
+    """The scalars of :data:`PARAMS` the flux functions read, and the friction parameters:
+    ``(h, rho, d, u_in, u_out, cen, c_m, p_out, muf_par)``."""
+    return par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[14:]
+
+
+@njit(cache=True)
+def store_coefficients(m, row, nu, gap, c):
+    """Row ``row`` of a coefficient memo: nu, gap and the six coefficients ``c`` of
+    ``local``."""
+    m[row, 0], m[row, 1] = nu, gap
+    for j in range(6):
+        m[row, 2 + j] = c[j]
+
+
+@njit(cache=True)
 def memo_holds(m, nu, gap) -> bool:
     """Whether the coefficient memo ``m`` (row 0: valid flag; rows 1..n: the cells' nu and
     gap first) was filled for these cells."""
@@ -256,18 +272,13 @@ def _build(scene: Couette):
             else:
                 i0, i1 = (0, 1) if row == 2 * n + 2 else (n - 1, n - 2)
                 a, b = _logit_extrapolate(nu[i0], gap[i0], nu[i1], gap[i1], nu_max)
-            c = local(a, b)
-            m[row, 0], m[row, 1] = a, b
-            for j in range(6):
-                m[row, 2 + j] = c[j]
+            store_coefficients(m, row, a, b, local(a, b))
         m[0, 0] = 1.0
         return m
 
     @njit
     def fluxes(data, faces, walls, r_c, r_f, par, memo):
-        h, rho, d, u_in, u_out, cen, c_m, p_out = (par[0], par[1], par[2], par[3], par[4],
-                                                  par[5], par[6], par[7])
-        muf_par = par[14:]
+        h, rho, d, u_in, u_out, cen, c_m, p_out, muf_par = flux_parameters(par)
         u, T, nu = data[0], data[1], data[2]
         gap = packing_gaps(data, nu_max)
         n = u.size
