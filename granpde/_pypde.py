@@ -17,24 +17,27 @@ from pde.solvers.base import SolverBase
 class GranularPDEBase(PDEBase):
     """A py-pde PDE whose compiled path is a kernel ``func(data, out, *args)``.
 
-    Subclasses implement :meth:`rate_kernel` (returning ``(func, args)`` with a
-    numba-compiled ``func``; the last of ``args`` is a work array the kernel may keep
-    between calls) and the readable numpy ``evolution_rate(state, t)``.
+    Subclasses implement :meth:`rate_kernel` (returning ``(func, args, fns)``: a
+    compiled ``func(data, out, *args, fns)``, its four array arguments, the last a work
+    array the kernel may keep between calls, and the closure-function slots) and the
+    readable numpy ``evolution_rate(state, t)``.
     """
 
     explicit_time_dependence = False
     complex_valued = False
 
-    def rate_kernel(self) -> tuple[Callable, tuple]:
+    def rate_kernel(self) -> tuple[Callable, tuple, tuple]:
         raise NotImplementedError
 
     def make_evolution_rate(self, state, backend):
-        func, args = self.rate_kernel()
-        params = args[:-1]  # py-pde freezes captured arrays: a fresh work array per call
+        func, args, fns = self.rate_kernel()
+        a, b, c = args[:-1]  # py-pde's numba backend freezes captured arrays (read-only):
+        # the kernel gets writable copies and a fresh work array per call
 
         def evolution_rate(state_data, t):
             out = np.empty_like(state_data)
-            func(state_data, out, *params, np.zeros(0))
+            func(np.ascontiguousarray(state_data), out, a.copy(), b.copy(), c.copy(),
+                 np.zeros(0), fns)
             return out
 
         return evolution_rate

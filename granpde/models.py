@@ -24,6 +24,8 @@ from numba import njit
 
 from ._checks import check_positive, check_range, check_scalar
 from .closures import REGISTRIES, Closure, custom_closure
+from .closures.runtime import slot_functions
+from .core import local, pack_model
 
 FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
 _KINETIC_ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation")
@@ -100,21 +102,15 @@ class Model:
     def check_nu(self, nu, name: str = "nu"):
         return check_range(name, nu, 0.0, self.nu_max, high_open=True)
 
-    @property
-    def local(self) -> Callable:
-        """Compiled ``local(nu) -> (g0, F_p, F_mu, F_kappa, F_gamma, p_f)``.
-
-        Shared by all models with the same closures and parameters, so varying
-        anything else (a friction angle, a regularisation) does not recompile.
-        """
-        closures = tuple(
-            (role, id(self.choices[role].closure.func), self.choices[role].par)
-            for role in _LOCAL_ROLES
-        )
-        key = (self.restitution, self.nu_max, *closures)
-        if key not in _LOCAL_CACHE:
-            _LOCAL_CACHE[key] = make_local(self)
-        return _LOCAL_CACHE[key]
+    @cached_property
+    def runtime(self) -> tuple[np.ndarray, tuple]:
+        """What kernels receive of this model: its vector of codes and parameters
+        (:func:`granpde.core.pack_model`) and the closure-function slots
+        (:func:`granpde.closures.runtime.slot_functions`, compiled adapters of the
+        user's own closures). Compiled code never depends on either."""
+        closures = {role: (c.closure.code, c.par) for role, c in self.choices.items()}
+        vector = pack_model(self.restitution, self.nu_max, closures)
+        return vector, slot_functions({role: c.closure for role, c in self.choices.items()})
 
     def coefficients(self, nu) -> dict[str, np.ndarray]:
         """Dimensionless coefficients and p_f at volume fractions ``nu`` (validated)."""
@@ -123,7 +119,8 @@ class Model:
             raise ValueError(msg)
         nu = self.check_nu(nu)
         flat = np.atleast_1d(nu).astype(float).ravel()
-        out = _evaluate(self.local, flat, self.nu_max)
+        out = np.empty((6, flat.size))
+        _coefficients(*self.runtime, flat, out)
         keys = ("g0", "F_p", "F_mu", "F_kappa", "F_gamma", "p_f")
         return {k: out[i].reshape(np.shape(nu)) for i, k in enumerate(keys)}
 
@@ -158,77 +155,11 @@ class Model:
         }
 
 
-_LOCAL_ROLES = (*_KINETIC_ROLES, "frictional_pressure")
-_LOCAL_CACHE: dict[tuple, Callable] = {}
-
-
-# not cached: each model's ``local`` is a new function type, so an on-disk cache never
-# hits and its index would keep pickling types of models that were garbage-collected
-@njit
-def _loop(local, nus, nu_max, out):
+@njit(cache=True)
+def _coefficients(model, fns, nus, out):
+    nu_max = model[1]
     for i in range(nus.size):
-        out[:, i] = local(nus[i], nu_max - nus[i])
-
-
-def _evaluate(local, nus, nu_max):
-    out = np.empty((6, nus.size))
-    _loop(local, nus, nu_max, out)
-    return out
-
-
-def _radial_with_gap(closure: Closure) -> Callable:
-    if closure.gap_func is not None:
-        return closure.gap_func
-    func = closure.func
-
-    @njit
-    def with_gap(nu, gap, nu_max, par):
-        return func(nu, nu_max, par)
-
-    return with_gap
-
-
-def _pressure_with_gap(closure: Closure) -> Callable:
-    if closure.gap_func is not None:
-        return closure.gap_func
-    func = closure.func
-
-    @njit
-    def with_gap(nu, gap, par):
-        return func(nu, par)
-
-    return with_gap
-
-
-def make_local(model: Model) -> Callable:
-    """Compile ``local(nu, gap) -> (g0, F_p, F_mu, F_kappa, F_gamma, p_f)``.
-
-    ``gap`` is the packing gap ``nu_max - nu``, passed separately so that
-    closures with a pole at packing stay accurate where it is tiny.
-    Used by the kernels and by :meth:`Model.coefficients`.
-    """
-    e, nu_max = model.restitution, model.nu_max
-    c = model.choices
-    g0f, g0p = _radial_with_gap(c["radial"].closure), c["radial"].array
-    fp, fpp = c["pressure"].closure.func, c["pressure"].array
-    fm, fmp = c["viscosity"].closure.func, c["viscosity"].array
-    fk, fkp = c["conductivity"].closure.func, c["conductivity"].array
-    fg, fgp = c["dissipation"].closure.func, c["dissipation"].array
-    pf, pfp = _pressure_with_gap(c["frictional_pressure"].closure), c["frictional_pressure"].array
-
-    @njit
-    def local(nu, gap):
-        g0 = g0f(nu, gap, nu_max, g0p)
-        return (
-            g0,
-            fp(nu, e, g0, fpp),
-            fm(nu, e, g0, fmp),
-            fk(nu, e, g0, fkp),
-            fg(nu, e, g0, fgp),
-            pf(nu, gap, pfp),
-        )
-
-    return local
+        out[:, i] = local(model, fns, nus[i], nu_max - nus[i])
 
 
 def _resolve(role: str, spec) -> Closure:

@@ -32,7 +32,6 @@ information.
 
 from __future__ import annotations
 
-import inspect
 import math
 import time
 from dataclasses import dataclass, field
@@ -41,82 +40,29 @@ import numpy as np
 from numba import njit
 from scipy.integrate import solve_bvp
 
+from .. import core
 from ..pdes.couette import CouettePDE
-from ..scenes.couette import JJ_FACTOR, Couette
+from ..scenes.couette import Couette
 
 
 @njit(cache=True)
-def _zero(p_f, rate, par):
-    return 0.0
-
-
-_LOCAL2: dict[int, object] = {}
-
-
-def _local_with_gap(model):
-    """The model's ``local`` as ``local(nu, gap)`` (gap = nu_max - nu), whichever form
-    :func:`granpde.models.make_local` compiles."""
-    local = model.local
-    if len(inspect.signature(local.py_func).parameters) >= 2:
-        return local
-    key = id(local)
-    if key not in _LOCAL2:
-
-        @njit
-        def local2(nu, gap):
-            return local(nu)
-
-        _LOCAL2[key] = (local, local2)
-    return _LOCAL2[key][1]
-
-
-@njit(error_model="numpy")
-def _closures(local, muf, mufp, muf_par, rho, d, nu_max, temp, p, g_r2, out):
-    """Per point: nu from p, then coefficients and the shear rate from G/r^2.
+def _closures(model, fns, rho, d, temp, p, g_r2, out):
+    """Per point: nu from p, then coefficients and the shear rate from G/r^2 (the core's
+    :func:`~granpde.core.fraction_at_pressure` and
+    :func:`~granpde.core.shear_rate_at_stress`).
 
     ``out`` rows: nu, mu_kc, kappa, dissipation, shear rate, g0, p_f.
     """
     for i in range(temp.size):
-        t, target = temp[i], p[i]
-        # nu from p(nu, T) = target: bisection then Newton on z = logit(nu/nu_max)
-        lo, hi = -40.0, 40.0
-        for _ in range(200):
-            mid = 0.5 * (lo + hi)
-            nu = nu_max / (1.0 + math.exp(-mid))
-            c = local(nu, nu_max / (1.0 + math.exp(mid)))
-            if rho * t * c[1] + c[5] > target:
-                hi = mid
-            else:
-                lo = mid
-            if hi - lo < 1e-13 * max(1.0, abs(mid)):
-                break
-        z = 0.5 * (lo + hi)
-        nu = nu_max / (1.0 + math.exp(-z))
-        c = local(nu, nu_max / (1.0 + math.exp(z)))
+        t = temp[i]
+        nu, gap = core.fraction_at_pressure(model, fns, rho, t, p[i])
+        c = core.local(model, fns, nu, gap)
         mu = rho * d * math.sqrt(t) * c[2]
-        # shear rate: (mu + mu_f(rate)) rate = g_r2, monotone in the rate
-        g = g_r2[i]
-        x = g / mu
-        if c[5] > 0.0:
-            lo2, hi2 = min(0.0, x), max(0.0, x)
-            x = 0.5 * (lo2 + hi2)
-            for _ in range(200):
-                mf = muf(c[5], x, muf_par)
-                f = (mu + mf) * x - g
-                if f > 0.0:
-                    hi2 = x
-                else:
-                    lo2 = x
-                df = mu + mf + x * mufp(c[5], x, muf_par)
-                step = x - f / df if df != 0.0 else 0.5 * (lo2 + hi2)
-                x = step if lo2 < step < hi2 else 0.5 * (lo2 + hi2)
-                if hi2 - lo2 <= 1e-15 * max(abs(lo2), abs(hi2)) or f == 0.0:
-                    break
         out[0, i] = nu
         out[1, i] = mu
         out[2, i] = rho * d * math.sqrt(t) * c[3]
         out[3, i] = rho * t**1.5 * c[4] / d
-        out[4, i] = x
+        out[4, i] = core.shear_rate_at_stress(g_r2[i], mu, c[5], 0.0, model, fns)
         out[5, i] = c[0]
         out[6, i] = c[5]
 
@@ -149,12 +95,6 @@ class CouetteBVP:
     def __init__(self, scene: Couette):
         self.scene = s = scene
         m = s.model
-        self.local = _local_with_gap(m)
-        if m.has_friction:
-            ch = m["frictional_viscosity"]
-            self.muf, self.mufp, self.muf_par = ch.closure.func, ch.closure.deriv, ch.array
-        else:
-            self.muf, self.mufp, self.muf_par = _zero, _zero, np.zeros(1)
         self.fill = s.fill is not None
         self.pde = CouettePDE(s.with_(cells=64))
         guess = self.pde.initial_state("uniform")
@@ -179,8 +119,7 @@ class CouetteBVP:
         if self._out.shape[1] != n:
             self._out = np.empty((7, n))
         s = self.scene
-        _closures(self.local, self.muf, self.mufp, self.muf_par, s.density, s.diameter,
-                  s.model.nu_max, np.ascontiguousarray(temp, dtype=float),
+        _closures(*s.model.runtime, s.density, s.diameter, np.ascontiguousarray(temp, dtype=float),
                   np.ascontiguousarray(p, dtype=float),
                   np.ascontiguousarray(g_r2, dtype=float), self._out)
         return self._out.copy()
@@ -223,7 +162,8 @@ class CouetteBVP:
         nu, g0 = c[0, 0], c[5, 0]
         slip = u - u_w if side == "inner" else u_w - u  # signed, as the kernel's s
         nu_max = s.model.nu_max
-        k_jj = JJ_FACTOR * wall.specularity * s.density * nu * g0 * math.sqrt(temp) / (6.0 * nu_max)
+        k_jj = core.jj_slip_coefficient(wall.specularity, s.density, nu, g0, math.sqrt(temp),
+                                        nu_max)
         if wall.slips:
             mom = (g / r_w**2 - k_jj * slip) / (self.G0 / s.r_inner**2)
         else:
@@ -233,9 +173,9 @@ class CouetteBVP:
         elif wall.temperature == "fixed":
             energy = math.log(temp / wall.value)
         else:
-            loss = JJ_FACTOR * (1.0 - wall.wall_restitution**2) * s.density * nu * g0 * (
-                temp**1.5 / (4.0 * nu_max))
-            q_in = (k_jj * slip**2 if wall.slips else 0.0) - loss
+            q_in = core.jj_heat_flux(wall.specularity, 1.0 - wall.wall_restitution**2,
+                                     s.density, nu, g0, temp, nu_max,
+                                     slip if wall.slips else 0.0)
             sgn = -1.0 if side == "inner" else 1.0
             energy = (q - sgn * r_w * q_in) / self.Q0
         return mom, energy

@@ -71,7 +71,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..scenes.couette import JJ_FACTOR
+from .. import core
 
 
 @dataclass(frozen=True)
@@ -176,9 +176,8 @@ def energy_terms(sol) -> dict[str, float]:
             slip_work += r_w * tau_w * w["slip_speed"]
         if wall.temperature == "johnson_jackson":
             g0 = float(m.coefficients(np.array([w["nu"]]))["g0"][0])
-            loss = JJ_FACTOR * (1.0 - wall.wall_restitution**2) * rho * w["nu"] * g0 * w[
-                "temperature"] ** 1.5 / (4.0 * nu_max)
-            wall_dissipation += r_w * loss
+            wall_dissipation += r_w * core.jj_wall_dissipation(
+                1.0 - wall.wall_restitution**2, rho, w["nu"], g0, w["temperature"], nu_max)
         else:
             if wall.slips:
                 slip_work_lost += r_w * tau_w * w["slip_speed"]

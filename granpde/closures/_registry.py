@@ -3,7 +3,12 @@
 A :class:`Closure` bundles a numba-compiled function, its derivative, its
 parameters with defaults, its reference, provenance tag and validity range.
 Each family module owns exactly one :class:`Registry`; it is the only place a
-string becomes a function.
+string becomes a function. Every registered closure has a stable integer ``code``
+in its family's table: compiled kernels receive the code (with the parameters) as
+run-time data and dispatch on it (:func:`evaluate` of each family module), so one
+compilation serves every closure and parameter value. A user's own closure has
+the code :data:`CUSTOM` and reaches the kernels as a compiled function
+(:mod:`granpde.closures.runtime`).
 """
 
 from __future__ import annotations
@@ -13,6 +18,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
+
+#: the code of a user's closure: kernels call its compiled function instead of dispatching
+CUSTOM = -1
 
 
 @dataclass(frozen=True)
@@ -36,6 +44,7 @@ class Closure:
             ``nu_max - nu`` as an argument, right after ``nu``, for closures with
             a pole at packing: kernels that know the gap to full precision (a
             jammed region can sit within 1e-12 of nu_max) use it.
+        code: stable integer code in the family's table (>= 0), or :data:`CUSTOM`.
     """
 
     name: str
@@ -49,6 +58,7 @@ class Closure:
     nu_range: tuple[float, float | None] = (0.0, None)
     notes: str = ""
     gap_func: Callable | None = None
+    code: int = CUSTOM
 
     def par(self, **values: float) -> np.ndarray:
         """Parameter array for the compiled call, from defaults and overrides."""
@@ -81,6 +91,11 @@ class Registry:
             raise ValueError(msg)
         if closure.name in self._items:
             msg = f"{self.family} closure {closure.name!r} is already registered"
+            raise ValueError(msg)
+        taken = {c.code: c.name for c in self._items.values()}
+        if closure.code < 0 or closure.code in taken:
+            msg = (f"{self.family} closure {closure.name!r} needs a free code >= 0, got "
+                   f"{closure.code} (taken: {taken})")
             raise ValueError(msg)
         self._items[closure.name] = closure
         return closure

@@ -62,12 +62,12 @@ def lun_prime(nu, e, g0, dg0, par):
 for _closure in (
     Closure(
         "gidaspow", "conductivity", gidaspow, gidaspow_prime,
-        reference="D. Gidaspow, Multiphase Flow and Fluidization, Academic Press (1994)",
+        code=0, reference="D. Gidaspow, Multiphase Flow and Fluidization, Academic Press (1994)",
         provenance="V-code",
     ),
     Closure(
         "lun", "conductivity", lun, lun_prime,
-        reference="C. K. K. Lun, S. B. Savage, D. J. Jeffrey, N. Chepurniy, "
+        code=1, reference="C. K. K. Lun, S. B. Savage, D. J. Jeffrey, N. Chepurniy, "
         "J. Fluid Mech. 140, 223 (1984)",
         provenance="V-code",
         notes="MFiX GT_PDE_LUN form; the Dufour-like grad(nu) term is omitted as in MFiX",

@@ -30,7 +30,7 @@ def lun_prime(nu, e, g0, dg0, par):
 DISSIPATION.register(
     Closure(
         "lun", "dissipation", lun, lun_prime,
-        reference="C. K. K. Lun, S. B. Savage, D. J. Jeffrey, N. Chepurniy, "
+        code=0, reference="C. K. K. Lun, S. B. Savage, D. J. Jeffrey, N. Chepurniy, "
         "J. Fluid Mech. 140, 223 (1984)",
         provenance="V-code",
     )

@@ -76,20 +76,20 @@ def bocquet_b3_prime(nu, e, g0, dg0, par):
 for _closure in (
     Closure(
         "bocquet_b1", "viscosity", bocquet_b1, bocquet_b1_prime,
-        params=("beta", "g0_ref"), defaults=(1.75, 1.0),
+        code=3, params=("beta", "g0_ref"), defaults=(1.75, 1.0),
         reference=BOCQUET_2001, provenance="R",
         notes="(B1) Gidaspow viscosity times (g0/g0_ref)^(beta-1) where g0 > g0_ref",
     ),
     Closure(
         "bocquet_b2", "viscosity", bocquet_b2, bocquet_b2_prime,
-        params=("beta",), defaults=(1.75,),
+        code=4, params=("beta",), defaults=(1.75,),
         reference=BOCQUET_2001, provenance="R",
         notes="(B2) Gidaspow viscosity with g0 -> g0^beta in the collisional term only; "
         "beta = 1.75 from the measured dV ~ shear_rate^0.4 (physics.md §6.2)",
     ),
     Closure(
         "bocquet_b3", "viscosity", bocquet_b3, bocquet_b3_prime,
-        params=("c_eta", "beta", "nu_c"), defaults=(1.0, 1.75, 0.63),
+        code=5, params=("c_eta", "beta", "nu_c"), defaults=(1.0, 1.75, 0.63),
         reference=BOCQUET_2001, provenance="R",
         notes="(B3) pure dense form c_eta (1 - nu/nu_c)^(-beta); c_eta is a fit "
         "parameter (the paper's value is not known here); models set nu_c = nu_max",

@@ -87,7 +87,7 @@ def schaeffer_viscosity_prime(p_f, shear_rate, par):
 for _closure in (
     Closure(
         "johnson_jackson", "frictional_pressure", johnson_jackson, johnson_jackson_prime,
-        gap_func=johnson_jackson_gap,
+        code=0, gap_func=johnson_jackson_gap,
         params=("fr", "n", "p", "nu_min", "nu_max", "delta"),
         defaults=(0.05, 2.0, 5.0, 0.5, 0.63, 0.0),
         reference="P. C. Johnson and R. Jackson, J. Fluid Mech. 176, 67 (1987)",
@@ -98,14 +98,14 @@ for _closure in (
     ),
     Closure(
         "schaeffer", "frictional_pressure", schaeffer, schaeffer_prime,
-        params=("coefficient", "exponent", "nu_min"), defaults=(1e24, 10.0, 0.5),
+        code=1, params=("coefficient", "exponent", "nu_min"), defaults=(1e24, 10.0, 0.5),
         reference="D. G. Schaeffer, J. Differ. Equations 66, 19 (1987)",
         provenance="V-code",
         notes="10^24 (nu - nu_min)^10 Pa (MFiX / OpenFOAM plastic pressure)",
     ),
     Closure(
         "none", "frictional_pressure", no_pressure, no_pressure_prime,
-        reference="switch-off model (no frictional stress), as OpenFOAM's 'none' models",
+        code=2, reference="switch-off model (no frictional stress), as OpenFOAM's 'none' models",
         provenance="R", notes="no frictional pressure",
     ),
 ):
@@ -114,6 +114,7 @@ for _closure in (
 FRICTIONAL_VISCOSITY.register(
     Closure(
         "schaeffer", "frictional_viscosity", schaeffer_viscosity, schaeffer_viscosity_prime,
+        code=0,
         params=("phi", "shear_rate_reg"), defaults=(math.radians(28.5), 1e-3),
         reference="D. G. Schaeffer, J. Differ. Equations 66, 19 (1987)",
         provenance="V-code",

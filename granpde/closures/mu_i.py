@@ -29,7 +29,7 @@ def jop_forterre_pouliquen_prime(inertial, par):
 MU_I.register(
     Closure(
         "jop_forterre_pouliquen", "mu_i", jop_forterre_pouliquen, jop_forterre_pouliquen_prime,
-        params=("mu_s", "mu_2", "i_0"), defaults=(0.3819, 0.6435, 0.279),
+        code=0, params=("mu_s", "mu_2", "i_0"), defaults=(0.3819, 0.6435, 0.279),
         reference="P. Jop, Y. Forterre, O. Pouliquen, Nature 441, 727 (2006)",
         provenance="V-code",
         nu_range=(0.0, None),

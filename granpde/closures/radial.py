@@ -2,8 +2,7 @@ r"""Radial distribution function at contact, :math:`g_0(\nu)`.
 
 Signature of the family: ``g0(nu, nu_max, par) -> float`` and
 ``dg0(nu, nu_max, par) -> float`` (derivative in ``nu``), where ``nu_max`` is the
-packing limit of the model and ``par`` the closure's own parameters.
-Formulas: physics.md §3.
+packing limit of the model and ``par`` the closure's own parameters. Formulas: physics.md §3.
 """
 
 from __future__ import annotations
@@ -124,20 +123,20 @@ def torquato_prime(nu, nu_max, par):
 for _closure in (
     Closure(
         "carnahan_starling", "radial", carnahan_starling, carnahan_starling_prime,
-        reference="N. F. Carnahan and K. E. Starling, J. Chem. Phys. 51, 635 (1969)",
+        code=0, reference="N. F. Carnahan and K. E. Starling, J. Chem. Phys. 51, 635 (1969)",
         provenance="V-code", nu_range=(0.0, 0.99),
         notes="no divergence at random close packing: g0(0.63) = 13.5; ignores nu_max",
     ),
     Closure(
         "lun_savage", "radial", lun_savage, lun_savage_prime, gap_func=lun_savage_gap,
-        reference="C. K. K. Lun and S. B. Savage, Acta Mech. 63, 15 (1986)",
+        code=1, reference="C. K. K. Lun and S. B. Savage, Acta Mech. 63, 15 (1986)",
         provenance="V-code",
         notes="power-law divergence (nu_max - nu)^(-2.5 nu_max)",
     ),
     Closure(
         "sinclair_jackson", "radial", sinclair_jackson, sinclair_jackson_prime,
         gap_func=sinclair_jackson_gap,
-        reference=(
+        code=2, reference=(
             "S. Ogawa, A. Umemura, N. Oshima, ZAMP 31, 483 (1980); "
             "J. L. Sinclair and R. Jackson, AIChE J. 35, 1473 (1989)"
         ),
@@ -147,13 +146,13 @@ for _closure in (
     ),
     Closure(
         "ding_gidaspow", "radial", ding_gidaspow, ding_gidaspow_prime, gap_func=ding_gidaspow_gap,
-        reference="J. Ding and D. Gidaspow, AIChE J. 36, 523 (1990)",
+        code=3, reference="J. Ding and D. Gidaspow, AIChE J. 36, 523 (1990)",
         provenance="M",
         notes="3/5 of Sinclair-Jackson; g0(0) = 0.6",
     ),
     Closure(
         "ma_ahmadi", "radial", ma_ahmadi, ma_ahmadi_prime, gap_func=ma_ahmadi_gap,
-        reference="D. Ma and G. Ahmadi, J. Chem. Phys. 84, 3449 (1986)",
+        code=4, reference="D. Ma and G. Ahmadi, J. Chem. Phys. 84, 3449 (1986)",
         provenance="V-code",
         notes="exponent 0.67802, packing limit 0.64356 in the original; cubic "
         "coefficient 4.5904 (the hard-sphere virial value; MFiX prints 4.5094)",
@@ -161,7 +160,7 @@ for _closure in (
     Closure(
         "torquato", "radial", torquato, torquato_prime, gap_func=torquato_gap,
         params=("nu_freeze",), defaults=(0.49,),
-        reference="S. Torquato, Phys. Rev. E 51, 3170 (1995)",
+        code=5, reference="S. Torquato, Phys. Rev. E 51, 3170 (1995)",
         provenance="M",
         notes="Carnahan-Starling below the freezing point, simple pole above",
     ),

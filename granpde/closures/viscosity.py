@@ -115,19 +115,19 @@ BULK_LUN = Closure(
 for _closure in (
     Closure(
         "gidaspow", "viscosity", gidaspow, gidaspow_prime,
-        reference="D. Gidaspow, Multiphase Flow and Fluidization, Academic Press (1994)",
+        code=0, reference="D. Gidaspow, Multiphase Flow and Fluidization, Academic Press (1994)",
         provenance="V-code",
     ),
     Closure(
         "lun", "viscosity", lun, lun_prime,
-        params=("alpha",), defaults=(1.0,),
+        code=1, params=("alpha",), defaults=(1.0,),
         reference=LUN_1984, provenance="V-code",
         notes="(2 + alpha)/3 prefactor of MFiX (default alpha = 1.6 there); "
         "alpha = 1 is the original theory",
     ),
     Closure(
         "syamlal_obrien", "viscosity", syamlal_obrien, syamlal_obrien_prime,
-        reference="M. Syamlal, W. Rogers, T. J. O'Brien, MFIX documentation, "
+        code=2, reference="M. Syamlal, W. Rogers, T. J. O'Brien, MFIX documentation, "
         "DOE/METC-94/1004 (1993)",
         provenance="V-code",
     ),

@@ -12,12 +12,15 @@ import math
 from functools import cached_property
 
 import numpy as np
+from numba import njit
 from pde import FieldCollection, PolarSymGrid, ScalarField
 from scipy.optimize import brentq
 
+from .. import core
 from .._pypde import GranularPDEBase
-from ..scenes.couette import JJ_FACTOR, Couette, Wall
+from ..scenes.couette import Couette
 from . import couette_high_order as high
+from . import couette_kernel as second
 from .couette_kernel import FACE_ROWS, Kernel, geometry
 from .spec import FieldSpec, SteadySpec
 
@@ -40,29 +43,28 @@ class CouettePDE(GranularPDEBase):
         return Kernel(self.scene)
 
     def rate_kernel(self):
-        return self.kernel.compiled[1], self.kernel.args
+        return second.rates, self.kernel.args, self.kernel.fns
 
     def high_order_kernel(self, order: int = 4):
-        """``(rates, args)`` of the steady residual of ``order`` (4 or 6,
+        """``(rates, args, fns)`` of the steady residual of ``order`` (4 or 6,
         :mod:`.couette_high_order`)."""
-        return high.compile_high_order(self.scene, order)[1], self._high_args(order)
+        return high.rates, self._high_args(order), self.kernel.fns
 
     def _high_args(self, order: int) -> tuple:
-        if order not in self._memos:
-            self._memos[order] = np.zeros(high.memo_size(self.scene.cells, order))
-        r_c, r_f, par, _ = self.kernel.args
-        return r_c, r_f, par, self._memos[order]
+        if order not in self._high:
+            self._high[order] = high.arguments(self.scene, order, self.kernel.par)
+        return self._high[order]
 
     @cached_property
-    def _memos(self) -> dict:
+    def _high(self) -> dict:
         return {}
 
     def fluxes(self, data, faces, walls, order: int = 2):
         """Face rows, wall values and cell pressure of the discretisation of ``order``
         (see :class:`.couette_kernel.Kernel`)."""
         if order > 2:
-            fluxes = high.compile_high_order(self.scene, order)[0]
-            return fluxes(data, faces, walls, *self._high_args(order))[0]
+            return high.fluxes(data, faces, walls, *self._high_args(order),
+                               self.kernel.fns)[0]
         return self.kernel.fluxes(data, faces, walls)
 
     # states --------------------------------------------------------------------------
@@ -131,17 +133,10 @@ class CouettePDE(GranularPDEBase):
         return np.array([u, temp, nu])
 
     def _fraction_profile(self, temp: np.ndarray, pressure: float) -> np.ndarray:
-        """nu(r) with p(nu, T(r)) = pressure, by bisection (p increases with nu)."""
-        s = self.scene
-        nu_max = s.model.nu_max
-        lo, hi = np.full_like(temp, 1e-9), np.full_like(temp, nu_max * (1.0 - 1e-12))
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            c = s.model.coefficients(mid)
-            high = s.density * temp * c["F_p"] + c["p_f"] > pressure
-            hi = np.where(high, mid, hi)
-            lo = np.where(high, lo, mid)
-        return 0.5 * (lo + hi)
+        """nu(r) with p(nu, T(r)) = pressure (:func:`granpde.core.fraction_at_pressure`)."""
+        out = np.empty_like(temp)
+        _fractions(*self.scene.model.runtime, self.scene.density, temp, pressure, out)
+        return out
 
     def _shear_temperature(self, nu, rate: float, c=None):
         """Homogeneous-shear temperature at fraction(s) ``nu`` (``c``: their coefficients)."""
@@ -191,7 +186,7 @@ class CouettePDE(GranularPDEBase):
             stencil=order // 2,
             reach=high.stencils(order).reach if order > 2 else 1,
             constraint=constraint,
-            exact_block=(0, self.kernel.compiled[2]) if s.model.has_friction and order == 2
+            exact_block=(0, second.momentum_jacobian) if s.model.has_friction and order == 2
             else None,
             complements=True,
         )
@@ -214,8 +209,10 @@ class CouettePDE(GranularPDEBase):
         )
 
     def numpy_fluxes(self, u, temp, nu):
-        """Face fluxes, wall values and cell pressure, as in the compiled kernel."""
+        """Face fluxes, wall values and cell pressure: the kernel's discretisation in numpy,
+        the pointwise physics from :mod:`granpde.core`."""
         s, m = self.scene, self.scene.model
+        model, fns = m.runtime
         rho, d, nu_max, h = s.density, s.diameter, m.nu_max, self.h
         r, rf = self.r, self.r_faces
         cc = m.coefficients(nu)
@@ -245,13 +242,15 @@ class CouettePDE(GranularPDEBase):
                 slip_arg = rf[0] * u[0] / r[0] - s.wall_speed
             else:
                 slip_arg = s.outer_speed - rf[-1] * u[-1] / r[-1]
-            z = np.log(nu[[i0, i1]] / (nu_max - nu[[i0, i1]]))
-            nw = nu_max / (1.0 + np.exp(-(1.5 * z[0] - 0.5 * z[1])))
-            tw = wall.value if wall.temperature == "fixed" else temp[i0] ** 1.5 / temp[i1] ** 0.5
+            nw, _ = core.logit_extrapolate(nu[i0], nu_max - nu[i0], nu[i1], nu_max - nu[i1],
+                                           nu_max)
+            tw = wall.value if wall.temperature == "fixed" else core.log_extrapolate(
+                temp[i0], temp[i1])
             cw = {key: float(v) for key, v in m.coefficients(nw).items()}
             mu_w = rho * d * math.sqrt(tw) * cw["F_mu"]
-            k_jj = JJ_FACTOR * wall.specularity * rho * nw * cw["g0"] * math.sqrt(tw) / (6 * nu_max)
-            wrate = self._wall_shear_rate(wall, k_jj, slip_arg, mu_w, cw["p_f"])
+            k_jj = core.jj_slip_coefficient(wall.specularity, rho, nw, cw["g0"], math.sqrt(tw),
+                                            nu_max)
+            wrate = second.wall_rate(wall.slips, k_jj, slip_arg, mu_w, cw["p_f"], h, model, fns)
             u_slip = abs(slip_arg - 0.5 * h * wrate) if wall.slips else 0.0
             tau_f = float(self._frictional_stress(np.array([cw["p_f"]]), np.array([wrate]))[0])
             faces["torque"][k] = rf[k] ** 2 * (mu_w * wrate + tau_f)
@@ -262,9 +261,9 @@ class CouettePDE(GranularPDEBase):
                 kappa = rho * d * math.sqrt(tw) * cw["F_kappa"]
                 faces["heat_flux"][k] = -sgn * rf[k] * kappa * 2.0 * (temp[i0] - tw) / h
             elif wall.temperature == "johnson_jackson":
-                loss = JJ_FACTOR * (1 - wall.wall_restitution**2) * rho * nw * cw["g0"] * (
-                    tw**1.5 / (4 * nu_max))
-                faces["heat_flux"][k] = sgn * rf[k] * (k_jj * u_slip**2 - loss)
+                faces["heat_flux"][k] = sgn * rf[k] * core.jj_heat_flux(
+                    wall.specularity, 1.0 - wall.wall_restitution**2, rho, nw, cw["g0"], tw,
+                    nu_max, u_slip)
             walls[side] = {"slip_speed": u_slip, "temperature": tw, "nu": nw}
         if s.pressure is not None:
             mob = s.radial_mobility * d / np.sqrt(rho * 0.5 * (p[-1] + s.pressure))
@@ -273,23 +272,13 @@ class CouettePDE(GranularPDEBase):
         return faces, walls, p
 
     def _frictional_stress(self, p_f, rate):
-        m = self.scene.model
-        if not m.has_friction:
-            return np.zeros_like(rate)
-        ch = m["frictional_viscosity"]
-        return np.array([ch.closure.func(a, b, ch.array) * b for a, b in zip(p_f, rate,
-                                                                             strict=True)])
+        """tau_f = mu_f(p_f, rate) rate at each face."""
+        model, fns = self.scene.model.runtime
+        return np.array([core.frictional_viscosity(model, fns, a, b)[0] * b
+                         for a, b in zip(p_f, rate, strict=True)])
 
-    def _wall_shear_rate(self, wall: Wall, k_jj, s, mu, p_f):
-        h = self.h
-        if not wall.slips:
-            return 2.0 * s / h
-        guess = k_jj * s / (mu + 0.5 * k_jj * h)
-        if not self.scene.model.has_friction or p_f == 0.0 or guess == 0.0:
-            return guess
 
-        def balance(x):
-            tau_f = float(self._frictional_stress(np.array([p_f]), np.array([x]))[0])
-            return mu * x + tau_f + 0.5 * k_jj * h * x - k_jj * s
-
-        return brentq(balance, min(0.0, guess), max(0.0, guess), xtol=1e-300, rtol=1e-15)
+@njit(cache=True)
+def _fractions(model, fns, rho, temp, pressure, out):
+    for i in range(temp.size):
+        out[i] = core.fraction_at_pressure(model, fns, rho, temp[i], pressure)[0]

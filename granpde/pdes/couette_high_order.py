@@ -41,17 +41,20 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import cfunc, njit
 
-from ..scenes.couette import JJ_FACTOR, Couette
+from .. import core
+from ..scenes.couette import Couette
 from .couette_kernel import (
-    flux_parameters,
-    ingredients,
-    memo_holds,
+    MODEL,
+    geometry,
+    memo_size,
+    memo_table,
     packing_gaps,
+    seal_memo,
     store_coefficients,
-    structure,
 )
+from .spec import RATES
 
 #: orders of the high-order residuals
 HIGH_ORDERS = (4, 6)
@@ -201,14 +204,6 @@ def extrapolate(e, side, weights):
     return total
 
 
-@njit(cache=True)
-def _from_logit(z, nu_max):
-    """nu and nu_max - nu from z = logit(nu/nu_max), each to full precision."""
-    q = math.exp(-abs(z))
-    small, large = nu_max * q / (1.0 + q), nu_max / (1.0 + q)
-    return (large, small) if z > 0.0 else (small, large)
-
-
 def gauss_radii(scene: Couette, order: int) -> np.ndarray:
     """Radii of the Gauss points, (cells, s)."""
     st = stencils(order)
@@ -238,194 +233,229 @@ def fill_weights(scene: Couette, order: int = 4) -> np.ndarray:
     return cols / (0.5 * (scene.r_outer**2 - scene.r_inner**2))
 
 
-def memo_size(cells: int, order: int = 4) -> int:
-    """Length of the coefficient memo of the residual of ``order`` on ``cells`` cells."""
-    return 8 * (2 * cells + 2 + cells * (order // 2))
+def _stencil_blob(st: Stencils) -> np.ndarray:
+    """The tables of ``st`` as one vector (read back by :func:`unpack_stencils`)."""
+    parts = (st.extrapolate, st.v_near, st.d_near, st.v_face, st.d_face, st.gauss,
+             st.gauss_weights, st.gv, st.gd, st.gv_near, st.gd_near)
+    return np.concatenate([[st.order, st.extrapolate.size], *(a.ravel() for a in parts)])
 
 
-_CACHE: dict[tuple, tuple] = {}
+@njit(cache=True)
+def unpack_stencils(blob):
+    """Views of the tables of :func:`_stencil_blob`."""
+    s, m = int(blob[0]) // 2, int(blob[1])
+    at = 2
+    ex = blob[at:at + m]
+    at += m
+    v_near = blob[at:at + s * (m + 1)].reshape((s, m + 1))
+    at += s * (m + 1)
+    d_near = blob[at:at + s * (m + 1)].reshape((s, m + 1))
+    at += s * (m + 1)
+    v_face = blob[at:at + 2 * s]
+    at += 2 * s
+    d_face = blob[at:at + 2 * s]
+    at += 2 * s
+    gx = blob[at:at + s]
+    at += s
+    gw = blob[at:at + s]
+    at += s
+    gv = blob[at:at + s * (2 * s + 1)].reshape((s, 2 * s + 1))
+    at += s * (2 * s + 1)
+    gd = blob[at:at + s * (2 * s + 1)].reshape((s, 2 * s + 1))
+    at += s * (2 * s + 1)
+    gv_near = blob[at:at + s * s * (m + 1)].reshape((s, s, m + 1))
+    at += s * s * (m + 1)
+    gd_near = blob[at:at + s * s * (m + 1)].reshape((s, s, m + 1))
+    return s, ex, v_near, d_near, v_face, d_face, gx, gw, gv, gd, gv_near, gd_near
 
 
-def compile_high_order(scene: Couette, order: int = 4) -> tuple:
-    """``(fluxes, rates)`` of the residual of ``order`` (shared by scenes of one
-    structure; the grid needs :func:`min_cells` cells)."""
+def _memo_rows(cells: int, order: int) -> int:
+    return 2 * cells + 1 + cells * (order // 2)
+
+
+def arguments(scene: Couette, order: int, par: np.ndarray) -> tuple:
+    """The array arguments ``(r_c, b, par, memo)`` of :func:`rates` and :func:`fluxes` for
+    ``scene`` at ``order``: ``b`` holds the face radii and the stencil tables."""
     st = stencils(order)
     if scene.cells < min_cells(order):
         msg = f"order={order} needs cells >= {min_cells(order)}, got {scene.cells}"
         raise ValueError(msg)
-    key = (structure(scene), order)
-    if key not in _CACHE:
-        _CACHE[key] = _build(scene, st)
-    return _CACHE[key]
+    r_c, r_f, _ = geometry(scene)
+    memo = np.zeros(memo_size(scene.cells, par.size, _memo_rows(scene.cells, order)))
+    return r_c, np.concatenate([r_f, _stencil_blob(st)]), par, memo
 
 
-def _build(scene: Couette, st: Stencils):
-    ing = ingredients(scene)
-    local, nu_max, muf, outlet, wall_shear_rate = (ing.local, ing.nu_max, ing.muf, ing.outlet,
-                                                    ing.wall_shear_rate)
-    (slip_i, jjt_i, fix_i), (slip_o, jjt_o, fix_o) = ing.walls
-    order = st.order
-    s = order // 2
-    ex, v_near, d_near, v_face, d_face = (st.extrapolate, st.v_near, st.d_near, st.v_face,
-                                          st.d_face)
-    gv, gd, gv_near, gd_near = st.gv, st.gd, st.gv_near, st.gd_near
-    gw, gx = st.gauss_weights, st.gauss
-    d_wall = st.d_near[0]
+@njit(cache=True)
+def coefficient_tables(nu, gap, par, memo, st, fns):
+    """:func:`granpde.core.local` at the cells (rows 0..n-1), faces 0..n (rows n..2n) and
+    Gauss points (rows 2n+1 + s i + g), interpolated and extrapolated in logit nu: (nu,
+    gap, g0, F_p, F_mu, F_kappa, F_gamma, p_f), kept in ``memo`` and reused while the
+    parameters and the cells' nu and gaps are unchanged (the finite-difference columns
+    of u and T)."""
+    s, ex, v_near, _, v_face, _, _, _, gv, _, gv_near, _ = st
+    n = nu.size
+    model = par[MODEL:]
+    nu_max = model[1]
+    rows = 2 * n + 1 + s * n
+    memo, tab, holds = memo_table(memo, par, nu, gap, rows)
+    if holds:
+        return tab
+    z = np.empty(n + 2)  # logit nu on the extended points
+    for i in range(n):
+        z[i + 1] = core.logit(nu[i], gap[i])
+    z[0], z[n + 1] = extrapolate(z, 0, ex), extrapolate(z, 1, ex)
+    zf = np.empty(n + 1)
+    face_values(z, v_near, v_face, zf)
+    zf[0], zf[n] = z[0], z[n + 1]
+    zg = np.empty((n, s))
+    gauss_values(z, gv_near, gv, False, zg)
+    for row in range(rows):
+        if row < n:
+            a, b = nu[row], gap[row]
+        elif row <= 2 * n:
+            a, b = core.logistic(zf[row - n], nu_max)
+        else:
+            i, g = divmod(row - 2 * n - 1, s)
+            a, b = core.logistic(zg[i, g], nu_max)
+        store_coefficients(tab, row, a, b, core.local(model, fns, a, b))
+    seal_memo(memo, par)
+    return tab
 
-    @njit
-    def coefficient_tables(nu, gap, memo):
-        """``local`` at the cells (rows 1..n), faces 0..n (rows n+1..2n+1) and Gauss
-        points (rows 2n+2 + s i + g), interpolated and extrapolated in logit nu: (nu,
-        gap, g0, F_p, F_mu, F_kappa, F_gamma, p_f), kept in ``memo`` and reused while the
-        cells' nu and gaps are unchanged (the finite-difference columns of u and T)."""
-        n = nu.size
-        rows = 2 * n + 2 + s * n
-        if memo.size != 8 * rows:
-            memo = np.zeros(8 * rows)
-        m = memo.reshape((rows, 8))
-        if memo_holds(m, nu, gap):
-            return m
-        z = np.empty(n + 2)  # logit nu on the extended points
-        for i in range(n):
-            z[i + 1] = math.log(nu[i] / gap[i])
-        z[0], z[n + 1] = extrapolate(z, 0, ex), extrapolate(z, 1, ex)
-        zf = np.empty(n + 1)
-        face_values(z, v_near, v_face, zf)
-        zf[0], zf[n] = z[0], z[n + 1]
-        zg = np.empty((n, s))
-        gauss_values(z, gv_near, gv, False, zg)
-        for row in range(1, rows):
-            if row <= n:
-                a, b = nu[row - 1], gap[row - 1]
-            elif row <= 2 * n + 1:
-                a, b = _from_logit(zf[row - n - 1], nu_max)
-            else:
-                i, g = divmod(row - 2 * n - 2, s)
-                a, b = _from_logit(zg[i, g], nu_max)
-            store_coefficients(m, row, a, b, local(a, b))
-        m[0, 0] = 1.0
-        return m
 
-    @njit
-    def fluxes(data, faces, walls, r_c, r_f, par, memo):
-        h, rho, d, u_in, u_out, cen, c_m, p_out, muf_par = flux_parameters(par)
-        u, T, nu = data[0], data[1], data[2]
-        gap = packing_gaps(data, nu_max)
-        n = u.size
-        G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
-        # extended points (index 0 and n+1: the walls) of log T, u/r and p
-        lt, om, p = np.empty(n + 2), np.empty(n + 2), np.empty(n + 2)
-        for i in range(n):
-            lt[i + 1] = math.log(T[i])
-            om[i + 1] = u[i] / r_c[i]
-        lt[0] = math.log(par[8]) if fix_i else extrapolate(lt, 0, ex)
-        lt[n + 1] = math.log(par[11]) if fix_o else extrapolate(lt, 1, ex)
-        tab = coefficient_tables(nu, gap, memo)
-        for i in range(n):
-            p[i + 1] = rho * T[i] * tab[1 + i, 3] + tab[1 + i, 7]
-        for side in range(2):
-            e, row = (0, n + 1) if side == 0 else (n + 1, 2 * n + 1)
-            tw = math.exp(lt[e])
-            p[e] = p_out if side == 1 and outlet else rho * tw * tab[row, 3] + tab[row, 7]
-            walls[4 * side + 1] = tw
-            walls[4 * side + 2] = tab[row, 0]
-            walls[4 * side + 3] = tab[row, 1]
-        # wall angular velocity: prescribed, or the Johnson-Jackson slip it takes
-        for side in range(2):
-            e, k, sgn = (0, 0, 1.0) if side == 0 else (n + 1, n, -1.0)
-            slip = slip_i if side == 0 else slip_o
-            u_wall = u_in if side == 0 else u_out
-            tw = walls[4 * side + 1]
-            row = n + 1 + k
-            om[e] = u_wall / r_f[k]
-            walls[4 * side] = 0.0
-            if slip:
-                k_jj = JJ_FACTOR * (par[9] if side == 0 else par[12]) * rho * tab[row, 0] * tab[
-                    row, 2] * math.sqrt(tw) / (6.0 * nu_max)
-                a0 = sgn * d_wall[0]  # rate = r (a0 om_w + rest) / h, a0 < 0 inner, > 0 outer
-                rest = 0.0
-                for j in range(1, d_wall.size):
-                    rest += sgn * d_wall[j] * om[j if side == 0 else n + 1 - j]
-                mu = rho * d * math.sqrt(tw) * tab[row, 4]
-                s_w = (r_f[k] * rest / -a0 - u_wall) if side == 0 else (
-                    u_wall + r_f[k] * rest / a0)
-                rate = wall_shear_rate(k_jj, s_w, mu, tab[row, 7], k_jj * h / abs(a0), muf_par)
-                om[e] = (rate * h / r_f[k] - rest) / a0
-                walls[4 * side] = abs(r_f[k] * om[e] - u_wall)
-        # face values and derivatives
-        ltf, omf = np.empty(n + 1), np.empty(n + 1)
-        face_values(lt, v_near, v_face, ltf)
-        face_values(om, v_near, v_face, omf)
-        omf[0], omf[n] = om[0], om[n + 1]
-        dlt, dom, dp = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-        face_slopes(lt, h, d_near, d_face, dlt)
-        face_slopes(om, h, d_near, d_face, dom)
-        face_slopes(p, h, d_near, d_face, dp)
-        for k in range(n + 1):
-            row = n + 1 + k
-            nf = tab[row, 0]
-            wall = k == 0 or k == n
-            tf = walls[1 if k == 0 else 5] if wall else math.exp(ltf[k])
-            rate = r_f[k] * dom[k]
-            sq = math.sqrt(tf)
+@njit(cache=True)
+def fluxes(data, faces, walls, r_c, b, par, memo, fns):
+    """Face rows, wall values (as the second-order kernel's) and the cell pressure of the
+    residual whose stencils are in ``b`` (with the face radii); also returns the
+    coefficient table and the extended points of u/r and log T."""
+    h, rho, d, cen, c_m = par[0], par[1], par[2], par[5], par[6]
+    model = par[MODEL:]
+    nu_max = model[1]
+    u, T, nu = data[0], data[1], data[2]
+    n = u.size
+    r_f = b[:n + 1]
+    st = unpack_stencils(b[n + 1:])
+    _, ex, v_near, d_near, v_face, d_face, _, _, _, _, _, _ = st
+    d_wall = d_near[0]
+    gap = packing_gaps(data, nu_max)
+    G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
+    # extended points (index 0 and n+1: the walls) of log T, u/r and p
+    lt, om, p = np.empty(n + 2), np.empty(n + 2), np.empty(n + 2)
+    for i in range(n):
+        lt[i + 1] = math.log(T[i])
+        om[i + 1] = u[i] / r_c[i]
+    lt[0] = math.log(par[8]) if par[16] else extrapolate(lt, 0, ex)
+    lt[n + 1] = math.log(par[11]) if par[19] else extrapolate(lt, 1, ex)
+    tab = coefficient_tables(nu, gap, par, memo, st, fns)
+    for i in range(n):
+        p[i + 1] = rho * T[i] * tab[i, 3] + tab[i, 7]
+    for side in range(2):
+        e, row = (0, n) if side == 0 else (n + 1, 2 * n)
+        tw = math.exp(lt[e])
+        p[e] = par[7] if side == 1 and par[20] else rho * tw * tab[row, 3] + tab[row, 7]
+        walls[4 * side + 1] = tw
+        walls[4 * side + 2] = tab[row, 0]
+        walls[4 * side + 3] = tab[row, 1]
+    # wall angular velocity: prescribed, or the Johnson-Jackson slip it takes
+    for side in range(2):
+        e, k, sgn = (0, 0, 1.0) if side == 0 else (n + 1, n, -1.0)
+        u_wall = par[3 + side]
+        tw = walls[4 * side + 1]
+        row = n + k
+        om[e] = u_wall / r_f[k]
+        walls[4 * side] = 0.0
+        if par[14 + 3 * side]:
+            k_jj = core.jj_slip_coefficient(par[9 + 3 * side], rho, tab[row, 0], tab[row, 2],
+                                            math.sqrt(tw), nu_max)
+            a0 = sgn * d_wall[0]  # rate = r (a0 om_w + rest) / h, a0 < 0 inner, > 0 outer
+            rest = 0.0
+            for j in range(1, d_wall.size):
+                rest += sgn * d_wall[j] * om[j if side == 0 else n + 1 - j]
+            mu = rho * d * math.sqrt(tw) * tab[row, 4]
+            s_w = (r_f[k] * rest / -a0 - u_wall) if side == 0 else (
+                u_wall + r_f[k] * rest / a0)
+            rate = core.shear_rate_at_stress(k_jj * s_w, mu, tab[row, 7], k_jj * h / abs(a0),
+                                             model, fns)
+            om[e] = (rate * h / r_f[k] - rest) / a0
+            walls[4 * side] = abs(r_f[k] * om[e] - u_wall)
+    # face values and derivatives
+    ltf, omf = np.empty(n + 1), np.empty(n + 1)
+    face_values(lt, v_near, v_face, ltf)
+    face_values(om, v_near, v_face, omf)
+    omf[0], omf[n] = om[0], om[n + 1]
+    dlt, dom, dp = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    face_slopes(lt, h, d_near, d_face, dlt)
+    face_slopes(om, h, d_near, d_face, dom)
+    face_slopes(p, h, d_near, d_face, dp)
+    for k in range(n + 1):
+        row = n + k
+        nf = tab[row, 0]
+        wall = k == 0 or k == n
+        tf = walls[1 if k == 0 else 5] if wall else math.exp(ltf[k])
+        rate = r_f[k] * dom[k]
+        sq = math.sqrt(tf)
+        mu = rho * d * sq * tab[row, 4]
+        tau_f = core.frictional_viscosity(model, fns, tab[row, 7], rate)[0] * rate
+        G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
+        W[k] = mu * rate * rate
+        fw[k] = tau_f * rate
+        gam[k] = rate
+        kappa = rho * d * sq * tab[row, 5]
+        J[k] = 0.0
+        if not wall or (k == n and par[20]):
+            uf = r_f[k] * omf[k]
+            mob = c_m * d / math.sqrt(rho * 0.5 * (p[k] + p[k + 1]))
+            J[k] = -r_f[k] * nf * mob * (dp[k] - cen * rho * nf * uf * uf / r_f[k])
+        if not wall:
+            Q[k] = r_f[k] * kappa * tf * dlt[k]
+            continue
+        side = 0 if k == 0 else 1
+        if par[16 + 3 * side]:  # fixed temperature
+            Q[k] = r_f[k] * kappa * tf * dlt[k]
+        elif par[15 + 3 * side]:  # Johnson-Jackson energy condition
+            q_in = core.jj_heat_flux(par[9 + 3 * side], par[10 + 3 * side], rho, nf,
+                                     tab[row, 2], tf, nu_max, walls[4 * side])
+            Q[k] = (-1.0 if side == 0 else 1.0) * r_f[k] * q_in
+        else:
+            Q[k] = 0.0
+    pressure = p[1:n + 1].copy()
+    return pressure, tab, om, lt
+
+
+@njit(cache=True)
+def _rates(data, out, r_c, b, par, memo, fns):
+    h, rho, d = par[0], par[1], par[2]
+    n = data.shape[1]
+    st = unpack_stencils(b[n + 1:])
+    s, _, _, _, _, _, gx, gw, gv, gd, gv_near, gd_near = st
+    faces = np.empty((6, n + 1))
+    walls = np.empty(8)
+    _, tab, om, lt = fluxes(data, faces, walls, r_c, b, par, memo, fns)
+    nu = data[2]
+    ltg, domg = np.empty((n, s)), np.empty((n, s))
+    gauss_values(lt, gv_near, gv, False, ltg)
+    gauss_values(om, gd_near, gd, True, domg)
+    for i in range(n):
+        # Gauss average of r (dissipation - kinetic-collisional shear heating)
+        source = 0.0
+        for g in range(s):
+            row = 2 * n + 1 + s * i + g
+            r_g = r_c[i] + gx[g] * h
+            t_g = math.exp(ltg[i, g])
+            sq = math.sqrt(t_g)
+            rate = r_g * domg[i, g] / h
             mu = rho * d * sq * tab[row, 4]
-            tau_f = muf(tab[row, 7], rate, muf_par) * rate
-            G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
-            W[k] = mu * rate * rate
-            fw[k] = tau_f * rate
-            gam[k] = rate
-            kappa = rho * d * sq * tab[row, 5]
-            J[k] = 0.0
-            if not wall or (k == n and outlet):
-                uf = r_f[k] * omf[k]
-                mob = c_m * d / math.sqrt(rho * 0.5 * (p[k] + p[k + 1]))
-                J[k] = -r_f[k] * nf * mob * (dp[k] - cen * rho * nf * uf * uf / r_f[k])
-            if not wall:
-                Q[k] = r_f[k] * kappa * tf * dlt[k]
-                continue
-            side = 0 if k == 0 else 1
-            fix, jjt = (fix_i, jjt_i) if side == 0 else (fix_o, jjt_o)
-            if fix:
-                Q[k] = r_f[k] * kappa * tf * dlt[k]
-            elif jjt:
-                spec, loss = (par[9], par[10]) if side == 0 else (par[12], par[13])
-                slip = slip_i if side == 0 else slip_o
-                g0 = tab[row, 2]
-                k_jj = JJ_FACTOR * spec * rho * nf * g0 * sq / (6.0 * nu_max)
-                u_slip = walls[4 * side]
-                q_in = (k_jj * u_slip * u_slip if slip else 0.0) - JJ_FACTOR * loss * rho * nf * \
-                    g0 * tf * sq / (4.0 * nu_max)
-                Q[k] = (-1.0 if side == 0 else 1.0) * r_f[k] * q_in
-            else:
-                Q[k] = 0.0
-        pressure = p[1:n + 1].copy()
-        return pressure, tab, om, lt
+            source += gw[g] * r_g * (rho * t_g * sq * tab[row, 6] / d - mu * rate * rate)
+        out[0, i] = (faces[0, i + 1] - faces[0, i]) / (r_c[i] ** 2 * h * rho * nu[i])
+        out[1, i] = ((faces[2, i + 1] - faces[2, i]) / h - source) / (
+            1.5 * rho * nu[i] * r_c[i])
+        out[2, i] = -(faces[3, i + 1] - faces[3, i]) / (r_c[i] * h)
 
-    @njit
-    def rates(data, out, r_c, r_f, par, memo):
-        h, rho, d = par[0], par[1], par[2]
-        n = data.shape[1]
-        faces = np.empty((6, n + 1))
-        walls = np.empty(8)
-        _, tab, om, lt = fluxes(data, faces, walls, r_c, r_f, par, memo)
-        nu = data[2]
-        ltg, domg = np.empty((n, s)), np.empty((n, s))
-        gauss_values(lt, gv_near, gv, False, ltg)
-        gauss_values(om, gd_near, gd, True, domg)
-        for i in range(n):
-            # Gauss average of r (dissipation - kinetic-collisional shear heating)
-            source = 0.0
-            for g in range(s):
-                row = 2 * n + 2 + s * i + g
-                r_g = r_c[i] + gx[g] * h
-                t_g = math.exp(ltg[i, g])
-                sq = math.sqrt(t_g)
-                rate = r_g * domg[i, g] / h
-                mu = rho * d * sq * tab[row, 4]
-                source += gw[g] * r_g * (rho * t_g * sq * tab[row, 6] / d - mu * rate * rate)
-            out[0, i] = (faces[0, i + 1] - faces[0, i]) / (r_c[i] ** 2 * h * rho * nu[i])
-            out[1, i] = ((faces[2, i + 1] - faces[2, i]) / h - source) / (
-                1.5 * rho * nu[i] * r_c[i])
-            out[2, i] = -(faces[3, i + 1] - faces[3, i]) / (r_c[i] * h)
 
-    return fluxes, rates
+@cfunc(RATES, cache=True)
+def rates(data, out, r_c, b, par, memo, fns):
+    """The steady residual of the order in ``b`` (a :data:`~granpde.pdes.spec.RATES`
+    function; NaN where a closure fails)."""
+    try:
+        _rates(data, out, r_c, b, par, memo, fns)
+    except Exception:
+        out[:] = np.nan

@@ -1,10 +1,28 @@
-"""How a PDE describes itself to the steady solver (generic for users' PDEs)."""
+"""How a PDE describes itself to the steady solver (generic for users' PDEs).
+
+A PDE's compiled right-hand side reaches the solvers as a first-class function
+of one fixed signature, :data:`RATES`
+``rates(data, out, a, b, c, w, fns)``: the fields ``data`` (rows, C-contiguous;
+a 2-D grid's cells flattened in C order) into ``out``, four 1-D arrays the
+kernel defines (parameters, and work space it may keep between calls) and the
+closure-function slots ``fns`` (:data:`granpde.closures.runtime.FUNCTIONS`).
+So the solver loops compile once, whatever the PDE.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from numba import types
+
+from ..closures.runtime import FUNCTIONS
+
+_A1, _A2 = types.float64[::1], types.float64[:, ::1]
+#: ``rates(data, out, a, b, c, w, fns)``
+RATES = types.void(_A2, _A2, _A1, _A1, _A1, _A1, FUNCTIONS)
+#: ``block(data, lower, diag, upper, a, b, c, w, fns)``: an exact tridiagonal derivative
+BLOCK = types.void(_A2, _A1, _A1, _A1, _A1, _A1, _A1, _A1, FUNCTIONS)
 
 TRANSFORMS = ("identity", "log", "logit")
 
@@ -50,9 +68,9 @@ class SteadySpec:
         constraint: ``(field index, weights, target)``: the weighted mean of
             that field is held at target (replaces the field's last equation;
             use it for conserved quantities whose level the equations leave free).
-        exact_block: ``(field index, f)`` where the numba function
-            ``f(data, lower, diag, upper, a, b, c, w)`` (with the four array
-            arguments of the PDE's rate kernel) fills the exact tridiagonal
+        exact_block: ``(field index, f)`` where the :data:`BLOCK` function
+            ``f(data, lower, diag, upper, a, b, c, w, fns)`` (with the arguments
+            of the PDE's rate kernel) fills the exact tridiagonal
             derivative of that field's rate with respect to itself; it replaces
             the finite-difference entries (for terms too steep for finite
             differences, such as regularised friction).

@@ -11,7 +11,6 @@ PDE carries (:attr:`Couette.terms`).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 
 from .._checks import check_positive, check_range, check_scalar
@@ -21,8 +20,6 @@ SLIP_CONDITIONS = ("no_slip", "johnson_jackson")
 #: wall speeds beyond this (far beyond any granular flow) are rejected as input errors
 MAX_SPEED = 1e4
 TEMPERATURE_CONDITIONS = ("adiabatic", "fixed", "johnson_jackson")
-#: pi sqrt(3), the factor of the Johnson-Jackson wall stress and wall heat flux
-JJ_FACTOR = math.pi * math.sqrt(3.0)
 
 
 @dataclass(frozen=True)

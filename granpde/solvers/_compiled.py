@@ -2,12 +2,10 @@
 and the coloured finite-difference banded Jacobian.
 
 A PDE's compiled right-hand side reaches these loops as a first-class
-function of one fixed signature, :data:`RATES` ``rates(data, out, a, b, c, w)``
-(four 1-D arrays: parameters, and work space the kernel may keep between
-calls), so the loops are compiled once and cached on
-disk, whatever the PDE. :func:`rates_cfunc` wraps a numba kernel into that
-form. Transforms are coded as 0 (identity, scaled), 1 (log) and 2 (logit with
-an upper bound).
+function of one fixed signature, :data:`~granpde.pdes.spec.RATES`, so the loops
+are compiled once and cached on disk, whatever the PDE; :func:`rhs_cfunc` wraps
+a py-pde numba right-hand side into that form. Transforms are coded as in
+:mod:`granpde.core` (identity, log, logit).
 """
 
 from __future__ import annotations
@@ -15,62 +13,32 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import cfunc, njit, types
+from numba import cfunc, njit
 
-IDENTITY, LOG, LOGIT = 0, 1, 2
+from ..core import IDENTITY, LOG, LOGIT, to_x
+from ..pdes.spec import BLOCK, RATES
+
+__all__ = ["IDENTITY", "LOG", "LOGIT", "banded_jacobian", "constraint_row", "no_block",
+           "residual", "rhs_cfunc"]
+
 _EPS = math.sqrt(np.finfo(np.float64).eps)
 _CBRT_EPS = np.finfo(np.float64).eps ** (1.0 / 3.0)
-
-_A1, _A2 = types.float64[::1], types.float64[:, ::1]
-#: ``rates(data, out, a, b, c, w)``: rates of the fields ``data`` (C-contiguous rows) into ``out``
-RATES = types.void(_A2, _A2, _A1, _A1, _A1, _A1)
-#: ``block(data, lower, diag, upper, a, b, c, w)``: an exact tridiagonal derivative (SteadySpec)
-BLOCK = types.void(_A2, _A1, _A1, _A1, _A1, _A1, _A1, _A1)
 
 _CFUNCS: dict[tuple, object] = {}
 
 
-def rates_cfunc(func):
-    """``func(data, out, a, b, c, w)`` (numba) as a :data:`RATES` function; an exception
-    inside it (a division by zero on a pole) gives NaN rates instead."""
-    key = ("rates", func)
-    if key not in _CFUNCS:
-
-        @cfunc(RATES)
-        def rates(data, out, a, b, c, w):
-            try:
-                func(data, out, a, b, c, w)
-            except Exception:  # any failure is reported as NaN
-                out[:] = np.nan
-
-        _CFUNCS[key] = rates
-    return _CFUNCS[key]
-
-
-def block_cfunc(func):
-    """``func(data, lower, diag, upper, a, b, c, w)`` (numba) as a :data:`BLOCK` function."""
-    key = ("block", func)
-    if key not in _CFUNCS:
-
-        @cfunc(BLOCK)
-        def block(data, lower, diag, upper, a, b, c, w):
-            try:
-                func(data, lower, diag, upper, a, b, c, w)
-            except Exception:
-                diag[:] = np.nan
-
-        _CFUNCS[key] = block
-    return _CFUNCS[key]
-
-
 def rhs_cfunc(rhs, scalar: bool):
     """A py-pde numba right-hand side ``rhs(data, t)`` as a :data:`RATES` function
-    (``scalar``: the state is one ScalarField, data of shape (cells,))."""
-    key = ("rhs", rhs, scalar)
+    (``scalar``: the state is one ScalarField, data of shape (cells,)); an exception
+    inside it gives NaN rates. Compiled once per right-hand side (a py-pde rhs is a new
+    function of each PDE)."""
+    key = (rhs, scalar)
     if key not in _CFUNCS:
+        if len(_CFUNCS) >= 64:  # bounded: drop the oldest
+            _CFUNCS.pop(next(iter(_CFUNCS)))
 
         @cfunc(RATES)
-        def rates(data, out, a, b, c, w):
+        def rates(data, out, a, b, c, w, fns):
             try:
                 if scalar:
                     out[0, :] = rhs(data[0], 0.0)
@@ -84,41 +52,16 @@ def rhs_cfunc(rhs, scalar: bool):
 
 
 @cfunc(BLOCK, cache=True)
-def no_block(data, lower, diag, upper, a, b, c, w):
+def no_block(data, lower, diag, upper, a, b, c, w, fns):
     """Placeholder when a PDE has no exact block."""
 
 
 @njit(cache=True)
-def to_x(y, kinds, scale, upper, x, dxdy):
-    """x(y) and dx/dy; rows of ``x`` beyond those of ``y`` receive ``upper - x`` of the
-    logit fields in order, to full precision (kernels that take complements use them)."""
-    nf, nc = y.shape
-    extra = nf
-    for f in range(nf):
-        for i in range(nc):
-            if kinds[f] == IDENTITY:
-                x[f, i] = scale[f] * y[f, i]
-                dxdy[f, i] = scale[f]
-            elif kinds[f] == LOG:
-                x[f, i] = math.exp(y[f, i])
-                dxdy[f, i] = x[f, i]
-            else:
-                q = math.exp(-abs(y[f, i]))
-                low, high = upper[f] * q / (1.0 + q), upper[f] / (1.0 + q)
-                x[f, i], rest = (high, low) if y[f, i] > 0 else (low, high)
-                dxdy[f, i] = x[f, i] * rest / upper[f]
-                if extra < x.shape[0]:
-                    x[extra, i] = rest
-        if kinds[f] == LOGIT and extra < x.shape[0]:
-            extra += 1
-
-
-@njit(cache=True)
-def residual(rates, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weights, target,
+def residual(rates, a, b, c, w, fns, y, kinds, scale, upper, tscale, cfield, weights, target,
              res, scaled, x, dxdy, rate):
     """R(y) = rate(x(y)) * tscale / (dx/dy); ``scaled`` is the rate per magnitude of x."""
     to_x(y, kinds, scale, upper, x, dxdy)
-    rates(x, rate, a, b, c, w)
+    rates(x, rate, a, b, c, w, fns)
     nf, nc = y.shape
     for f in range(nf):
         for i in range(nc):
@@ -139,7 +82,7 @@ def residual(rates, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weights,
 
 
 @njit(cache=True)
-def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale, cfield,
+def banded_jacobian(rates, block, a, b, c, w, fns, y, r0, kinds, scale, upper, tscale, cfield,
                     weights, target, stencil, reach, order, complements, exact_field, central,
                     ab):
     """Band storage ``ab[bw + I - J, J] = dR_I/dy_J`` in cell-interleaved, ``order``-permuted
@@ -174,12 +117,12 @@ def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale
             if central:
                 for j in range(colour, nc, period):
                     yp[f, j] = y[f, j] - steps[j]
-                residual(rates, a, b, c, w, yp, kinds, scale, upper, tscale, cfield, weights,
-                         target, back, scaled, x, dxdy, rate)
+                residual(rates, a, b, c, w, fns, yp, kinds, scale, upper, tscale, cfield,
+                         weights, target, back, scaled, x, dxdy, rate)
             for j in range(colour, nc, period):
                 yp[f, j] = y[f, j] + steps[j]
-            residual(rates, a, b, c, w, yp, kinds, scale, upper, tscale, cfield, weights, target,
-                     res, scaled, x, dxdy, rate)
+            residual(rates, a, b, c, w, fns, yp, kinds, scale, upper, tscale, cfield, weights,
+                     target, res, scaled, x, dxdy, rate)
             for j in range(colour, nc, period):
                 yp[f, j] = y[f, j]
             span = 2.0 if central else 1.0
@@ -195,7 +138,7 @@ def banded_jacobian(rates, block, a, b, c, w, y, r0, kinds, scale, upper, tscale
     if exact_field >= 0:
         to_x(y, kinds, scale, upper, x, dxdy)
         lower, diag, up = np.zeros(nc), np.zeros(nc), np.zeros(nc)
-        block(x, lower, diag, up, a, b, c, w)
+        block(x, lower, diag, up, a, b, c, w, fns)
         p = pos[exact_field]
         d = dxdy[exact_field]
         for i in range(nc):

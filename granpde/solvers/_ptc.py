@@ -44,7 +44,7 @@ def _deinterleave(v, order, out):
 
 
 @njit(cache=True)
-def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weights, target,
+def ptc(rates, block, a, b, c, w, fns, y, kinds, scale, upper, tscale, cfield, weights, target,
         stencil, reach, order, complements, exact_field, tol, floor_tol, max_iter, dtau, max_step,
         history):
     """Steady state of R(y) = 0 from ``y`` (updated in place).
@@ -74,12 +74,12 @@ def ptc(rates, block, a, b, c, w, y, kinds, scale, upper, tscale, cfield, weight
     r0 = np.empty((nf, nc))
 
     def evaluate(v):
-        residual(rates, a, b, c, w, v, kinds, scale, upper, tscale, cfield, weights, target,
+        residual(rates, a, b, c, w, fns, v, kinds, scale, upper, tscale, cfield, weights, target,
                  res, scaled, x, dxdy, rate)
         return np.max(np.abs(scaled))
 
     def jacobian(v):
-        banded_jacobian(rates, block, a, b, c, w, v, res, kinds, scale, upper, tscale, cfield,
+        banded_jacobian(rates, block, a, b, c, w, fns, v, res, kinds, scale, upper, tscale, cfield,
                         weights, target, stencil, reach, order, complements, exact_field, central,
                         jac)
         if bordered:

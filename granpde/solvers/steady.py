@@ -22,6 +22,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..closures.runtime import NO_FUNCTIONS
 from ..pdes.spec import SteadySpec
 from . import _compiled, _ptc
 from .transforms import Transforms
@@ -80,17 +81,16 @@ ORDERS = (2, 4, 6)
 
 
 def _kernels(pde, state, order: int) -> tuple:
-    """``(rates, args)``: the compiled rate function (:data:`._compiled.RATES`) and its
-    four array arguments, for a granpde PDE or any py-pde PDE."""
+    """``(rates, args, fns)``: the compiled rate function (:data:`~granpde.pdes.spec.RATES`),
+    its four array arguments and the closure-function slots, for a granpde PDE or any
+    py-pde PDE."""
     if order > 2:
-        func, args = pde.high_order_kernel(order)
-        return _compiled.rates_cfunc(func), args
+        return pde.high_order_kernel(order)
     if hasattr(pde, "rate_kernel"):
-        func, args = pde.rate_kernel()
-        return _compiled.rates_cfunc(func), args
+        return pde.rate_kernel()
     rhs = pde.make_pde_rhs(state, backend="numba")
     empty = np.zeros(1)
-    return _compiled.rhs_cfunc(rhs, state.data.ndim == 1), (empty,) * 4
+    return _compiled.rhs_cfunc(rhs, state.data.ndim == 1), (empty,) * 4, NO_FUNCTIONS
 
 
 _KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compiled.LOGIT}
@@ -130,11 +130,10 @@ class SteadyProblem:
             raise ValueError(msg)
         self.labels = [f.name for f in self.spec.fields]
         self.transforms = Transforms(self.spec)
-        self.rates, self.args = _kernels(pde, state, order)
+        self.rates, self.args, self.fns = _kernels(pde, state, order)
         self.exact_field, self.block = -1, _compiled.no_block
         if self.spec.exact_block is not None:
-            self.exact_field = self.spec.exact_block[0]
-            self.block = _compiled.block_cfunc(self.spec.exact_block[1])
+            self.exact_field, self.block = self.spec.exact_block
         self.template = state
         if state is None:
             self.shape = (len(self.spec.fields), grid.shape[0])
@@ -165,7 +164,8 @@ class SteadyProblem:
         """R in state order; with a constraint, its row replaces the field's last cell
         (NaN where the kernel failed, e.g. a value rounded onto a pole)."""
         res = np.empty(self.shape)
-        _compiled.residual(self.rates, *self.args, np.ascontiguousarray(y), *self._common(),
+        _compiled.residual(self.rates, *self.args, self.fns, np.ascontiguousarray(y),
+                           *self._common(),
                            res, self.scaled, *self._work)
         return res
 
@@ -181,7 +181,8 @@ class SteadyProblem:
         """dR/dy in band storage (interleaved, permuted unknowns), by forward or central
         differences."""
         ab = np.empty((2 * self.bw + 1, y.size))
-        _compiled.banded_jacobian(self.rates, self.block, *self.args, np.ascontiguousarray(y),
+        _compiled.banded_jacobian(self.rates, self.block, *self.args, self.fns,
+                                  np.ascontiguousarray(y),
                                   r0, *self._common(), self.spec.stencil, self.reach,
                                   self.order_array,
                                   self.complements, self.exact_field, central, ab)
@@ -192,9 +193,9 @@ class SteadyProblem:
         jacobians, residual, history)``."""
         history = np.full(max_iter + 1, np.nan)
         status, iterations, jacobians, norm = _ptc.ptc(
-            self.rates, self.block, *self.args, y, *self._common(), self.spec.stencil, self.reach,
-            self.order_array, self.complements, self.exact_field, tol, floor_tol, max_iter,
-            dtau, max_step, history)
+            self.rates, self.block, *self.args, self.fns, y, *self._common(), self.spec.stencil,
+            self.reach, self.order_array, self.complements, self.exact_field, tol, floor_tol,
+            max_iter, dtau, max_step, history)
         return status, iterations, jacobians, norm, [float(v) for v in history[:iterations + 1]]
 
     def worst(self) -> tuple[str, int]:

@@ -11,10 +11,16 @@ from pde import MemoryStorage
 from pde.solvers import registered_solvers
 
 from granpde.pdes.couette import FIELDS, CouettePDE
-from granpde.pdes.couette_kernel import FACE_ROWS, structure
+from granpde.pdes.couette_kernel import FACE_ROWS
 from granpde.solvers import NewtonImplicitSolver
 
 from . import SCENES, area_weights, inventory, scene
+
+
+def _structure(s):
+    """What distinguishes the scenes' equations (besides numbers)."""
+    return (s.model.family, s.inner.slip, s.inner.temperature, s.outer.slip,
+            s.outer.temperature, s.fill is None, s.centrifugal)
 
 
 def _covered(scenes):
@@ -26,7 +32,7 @@ def _covered(scenes):
         {w.temperature for w in walls},
         {s.fill is None for s in scenes},
         {s.centrifugal for s in scenes},
-        len({structure(s) for s in scenes}),
+        len({_structure(s) for s in scenes}),
     )
 
 

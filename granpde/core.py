@@ -1,0 +1,273 @@
+r"""The pointwise physics every kernel shares: one place for each formula.
+
+Compiled (numba, cached on disk) functions of a **model vector** and the
+closure-function slots of :mod:`granpde.closures.runtime`; kernels, the
+readable numpy twins, the ODE form of the benchmark and the conservation
+checks all call these, so no formula is typed twice.
+
+The model vector (:func:`pack_model`) holds, as run-time data,
+
+``[e, nu_max, code_0 .. code_{R-1}, offset_0 .. offset_R, parameters ...]``
+
+with one code per role of :data:`~granpde.closures.runtime.ROLES`
+(:data:`ABSENT` for a role the model does not have) and the parameters of
+role ``k`` at ``parameters[offset_k:offset_{k+1}]``.
+
+Contents: the local coefficients of a model at a volume fraction
+(:func:`local`), the frictional viscosity and mu(I) (:func:`frictional_viscosity`,
+:func:`mu_of_inertial`), the shear rate carrying a given stress
+(:func:`shear_rate_at_stress`), the Johnson-Jackson wall stress coefficient and
+wall heat flux (:func:`jj_slip_coefficient`, :func:`jj_heat_flux`,
+:func:`jj_wall_dissipation`), the volume fraction at a given pressure
+(:func:`fraction_at_pressure`) and the bounded-unknown transforms
+(:func:`logistic`, :func:`logit`, :func:`to_x`, :func:`to_y`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .closures import dispatch
+from .closures.runtime import ROLES
+
+#: pi sqrt(3), the factor of the Johnson-Jackson wall stress and wall heat flux
+JJ_FACTOR = math.pi * math.sqrt(3.0)
+#: the code of a role a model does not have (e.g. friction in pure KTGF)
+ABSENT = -2
+(RADIAL, PRESSURE, VISCOSITY, CONDUCTIVITY, DISSIPATION, FRICTIONAL_PRESSURE,
+ FRICTIONAL_VISCOSITY, MU_I) = range(len(ROLES))
+_R = len(ROLES)
+#: index of the first parameter in a model vector
+HEADER = 3 + 2 * _R
+#: codes of the bounded transforms of the steady solver's unknowns
+IDENTITY, LOG, LOGIT = 0, 1, 2
+
+
+def pack_model(restitution: float, nu_max: float, closures: dict) -> np.ndarray:
+    """The model vector of closures ``{role: (code, parameters)}`` (other roles absent)."""
+    codes = np.full(_R, float(ABSENT))
+    blocks = [np.zeros(0)] * _R
+    for role, (code, par) in closures.items():
+        k = ROLES.index(role)
+        codes[k] = code
+        blocks[k] = np.asarray(par, dtype=float)
+    offsets = np.concatenate([[0], np.cumsum([b.size for b in blocks])]).astype(float)
+    return np.concatenate([[restitution, nu_max], codes, offsets, *blocks])
+
+
+@njit(cache=True)
+def closure_parameters(model, role):
+    """The parameters of ``role``'s closure (a view of the model vector)."""
+    lo = int(model[2 + _R + role])
+    hi = int(model[3 + _R + role])
+    return model[HEADER + lo:HEADER + hi]
+
+
+@njit(cache=True)
+def _coefficient(model, fns, role, nu, e, g0):
+    code = int(model[2 + role])
+    par = closure_parameters(model, role)
+    if code < 0:
+        return fns[2 * role](nu, e, g0, par)
+    if role == PRESSURE:
+        return dispatch.pressure_coefficient(code, nu, e, g0, par)
+    if role == VISCOSITY:
+        return dispatch.viscosity_coefficient(code, nu, e, g0, par)
+    if role == CONDUCTIVITY:
+        return dispatch.conductivity_coefficient(code, nu, e, g0, par)
+    return dispatch.dissipation_coefficient(code, nu, e, g0, par)
+
+
+@njit(cache=True)
+def local(model, fns, nu, gap):
+    """``(g0, F_p, F_mu, F_kappa, F_gamma, p_f)`` at volume fraction ``nu`` with packing
+    gap ``nu_max - nu`` (given to full precision): p = rho T F_p + p_f, mu = rho d sqrt(T)
+    F_mu, kappa = rho d sqrt(T) F_kappa, gamma = rho T^1.5 F_gamma / d."""
+    e, nu_max = model[0], model[1]
+    code = int(model[2 + RADIAL])
+    par = closure_parameters(model, RADIAL)
+    if code < 0:
+        g0 = fns[2 * RADIAL](nu, gap, nu_max, par)
+    else:
+        g0 = dispatch.radial_g0(code, nu, gap, nu_max, par)
+    code = int(model[2 + FRICTIONAL_PRESSURE])
+    par = closure_parameters(model, FRICTIONAL_PRESSURE)
+    if code == ABSENT:
+        p_f = 0.0
+    elif code < 0:
+        p_f = fns[2 * FRICTIONAL_PRESSURE](nu, gap, 0.0, par)
+    else:
+        p_f = dispatch.frictional_pressure(code, nu, gap, par)
+    return (g0, _coefficient(model, fns, PRESSURE, nu, e, g0),
+            _coefficient(model, fns, VISCOSITY, nu, e, g0),
+            _coefficient(model, fns, CONDUCTIVITY, nu, e, g0),
+            _coefficient(model, fns, DISSIPATION, nu, e, g0), p_f)
+
+
+@njit(cache=True)
+def has_friction(model):
+    """Whether the model carries a frictional viscosity."""
+    return int(model[2 + FRICTIONAL_VISCOSITY]) != ABSENT
+
+
+@njit(cache=True)
+def frictional_viscosity(model, fns, p_f, rate):
+    """mu_f(p_f, shear rate) [Pa s] and its derivative in the shear rate (0, 0 without
+    friction)."""
+    code = int(model[2 + FRICTIONAL_VISCOSITY])
+    if code == ABSENT or p_f == 0.0:
+        return 0.0, 0.0
+    par = closure_parameters(model, FRICTIONAL_VISCOSITY)
+    k = 2 * FRICTIONAL_VISCOSITY
+    if code < 0:
+        return fns[k](p_f, rate, 0.0, par), fns[k + 1](p_f, rate, 0.0, par)
+    return (dispatch.frictional_viscosity(code, p_f, rate, par),
+            dispatch.frictional_viscosity_slope(code, p_f, rate, par))
+
+
+@njit(cache=True)
+def mu_of_inertial(model, fns, inertial):
+    """The friction coefficient mu(I) of a mu(I) model and its derivative dmu/dI."""
+    code = int(model[2 + MU_I])
+    par = closure_parameters(model, MU_I)
+    k = 2 * MU_I
+    if code < 0:
+        return fns[k](inertial, 0.0, 0.0, par), fns[k + 1](inertial, 0.0, 0.0, par)
+    return (dispatch.mu_of_inertial(code, inertial, par),
+            dispatch.mu_of_inertial_slope(code, inertial, par))
+
+
+@njit(cache=True)
+def shear_rate_at_stress(stress, mu, p_f, extra, model, fns):
+    """The shear rate x with ``(mu + extra + mu_f(p_f, x)) x = stress``: ``mu`` the
+    kinetic-collisional viscosity, ``extra`` a linear term (a wall stencil's share of the
+    slip); without friction ``stress / (mu + extra)``, with it Newton safeguarded by
+    bisection (the left side is monotone in x)."""
+    guess = stress / (mu + extra)
+    if not has_friction(model) or p_f == 0.0:
+        return guess
+    lo, hi = min(0.0, guess), max(0.0, guess)
+    x = 0.5 * (lo + hi)
+    for _ in range(200):
+        mf, dmf = frictional_viscosity(model, fns, p_f, x)
+        f = (mu + extra + mf) * x - stress
+        if f == 0.0:
+            return x
+        if f > 0.0:
+            hi = x
+        else:
+            lo = x
+        if hi - lo <= 1e-15 * max(abs(lo), abs(hi)):
+            break
+        step = x - f / (mu + extra + mf + x * dmf)
+        x = step if lo <= step <= hi else 0.5 * (lo + hi)
+    return x
+
+
+@njit(cache=True)
+def jj_slip_coefficient(specularity, rho, nu, g0, sqrt_t, nu_max):
+    """k of the Johnson-Jackson partial-slip condition |tau_w| = k |u_slip| [Pa s/m]."""
+    return JJ_FACTOR * specularity * rho * nu * g0 * sqrt_t / (6.0 * nu_max)
+
+
+@njit(cache=True)
+def jj_wall_dissipation(loss, rho, nu, g0, t, nu_max):
+    """The wall's collisional dissipation of the Johnson-Jackson energy condition [W/m^2]
+    (``loss`` = 1 - e_w^2)."""
+    return JJ_FACTOR * loss * rho * nu * g0 * t * math.sqrt(t) / (4.0 * nu_max)
+
+
+@njit(cache=True)
+def jj_heat_flux(specularity, loss, rho, nu, g0, t, nu_max, u_slip):
+    """Heat flux from a Johnson-Jackson wall into the material: slip heating minus wall
+    dissipation [W/m^2]."""
+    k = jj_slip_coefficient(specularity, rho, nu, g0, math.sqrt(t), nu_max)
+    return k * u_slip * u_slip - jj_wall_dissipation(loss, rho, nu, g0, t, nu_max)
+
+
+@njit(cache=True)
+def logistic(z, upper):
+    """``(x, upper - x)`` for z = logit(x / upper), each to full precision."""
+    q = math.exp(-abs(z))
+    small, large = upper * q / (1.0 + q), upper / (1.0 + q)
+    return (large, small) if z > 0.0 else (small, large)
+
+
+@njit(cache=True)
+def logit(x, rest):
+    """z = log(x / (upper - x)) from x and ``rest`` = upper - x."""
+    return math.log(x / rest)
+
+
+@njit(cache=True)
+def log_extrapolate(t0, t1):
+    """The wall value of a positive field whose log is extrapolated linearly from the
+    first two cell centres (t0 next to the wall)."""
+    return t0 * math.sqrt(t0 / t1)
+
+
+@njit(cache=True)
+def logit_extrapolate(nu0, gap0, nu1, gap1, nu_max):
+    """Wall fraction and packing gap, logit(nu/nu_max) extrapolated like
+    :func:`log_extrapolate`."""
+    return logistic(1.5 * logit(nu0, gap0) - 0.5 * logit(nu1, gap1), nu_max)
+
+
+@njit(cache=True)
+def fraction_at_pressure(model, fns, rho, t, target):
+    """``(nu, nu_max - nu)`` with p(nu, T) = rho T F_p + p_f = target, by bisection on
+    logit(nu / nu_max) (p increases with nu)."""
+    nu_max = model[1]
+    lo, hi = -40.0, 40.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        nu, gap = logistic(mid, nu_max)
+        c = local(model, fns, nu, gap)
+        if rho * t * c[1] + c[5] > target:
+            hi = mid
+        else:
+            lo = mid
+        if hi - lo < 1e-13 * max(1.0, abs(mid)):
+            break
+    return logistic(0.5 * (lo + hi), nu_max)
+
+
+@njit(cache=True)
+def to_x(y, kinds, scale, upper, x, dxdy):
+    """Field values x(y) and dx/dy of the unknowns ``y`` (rows: fields); rows of ``x``
+    beyond those of ``y`` receive ``upper - x`` of the logit fields in order, to full
+    precision (kernels that take complements use them)."""
+    nf, nc = y.shape
+    extra = nf
+    for f in range(nf):
+        for i in range(nc):
+            if kinds[f] == IDENTITY:
+                x[f, i] = scale[f] * y[f, i]
+                dxdy[f, i] = scale[f]
+            elif kinds[f] == LOG:
+                x[f, i] = math.exp(y[f, i])
+                dxdy[f, i] = x[f, i]
+            else:
+                x[f, i], rest = logistic(y[f, i], upper[f])
+                dxdy[f, i] = x[f, i] * rest / upper[f]
+                if extra < x.shape[0]:
+                    x[extra, i] = rest
+        if kinds[f] == LOGIT and extra < x.shape[0]:
+            extra += 1
+
+
+@njit(cache=True)
+def to_y(x, kinds, scale, upper, y):
+    """The unknowns y of field values ``x`` (the inverse of :func:`to_x`)."""
+    nf, nc = y.shape
+    for f in range(nf):
+        for i in range(nc):
+            if kinds[f] == IDENTITY:
+                y[f, i] = x[f, i] / scale[f]
+            elif kinds[f] == LOG:
+                y[f, i] = math.log(x[f, i])
+            else:
+                y[f, i] = logit(x[f, i], upper[f] - x[f, i])
