@@ -271,3 +271,64 @@ def to_y(x, kinds, scale, upper, y):
                 y[f, i] = math.log(x[f, i])
             else:
                 y[f, i] = logit(x[f, i], upper[f] - x[f, i])
+
+
+@njit(cache=True)
+def kinetic_pressure(rho, t, f_p, p_f):
+    """p = rho_s T F_p + p_f [Pa] of a kinetic model (coefficients of :func:`local`)."""
+    return rho * t * f_p + p_f
+
+
+@njit(cache=True)
+def hydrostatic_pressure(p_top, rho, fraction, g, depth):
+    """p = p_top + rho_s phi g depth [Pa]: a column of constant solids fraction ``fraction``
+    at ``depth`` below a lid that carries ``p_top``."""
+    return p_top + rho * fraction * g * depth
+
+
+@njit(cache=True)
+def inertial_number(rate, diameter, rho, pressure):
+    """I = |shear rate| d / sqrt(p / rho_s)."""
+    return abs(rate) * diameter / math.sqrt(pressure / rho)
+
+
+@njit(cache=True)
+def mu_i_viscosity(model, fns, pressure, rate, diameter, rho, reg):
+    """The regularised mu(I) viscosity eta = mu(I) p / sqrt(rate^2 + reg^2) [Pa s] and its
+    derivative in ``rate`` (the shear-rate magnitude, >= 0; ``reg`` [1/s] > 0 bounds eta by
+    mu_s p / reg where the material is nearly at rest: the stress eta rate tends to the
+    Coulomb value mu(I) p for rate >> reg)."""
+    big = math.sqrt(rate * rate + reg * reg)
+    scale = diameter / math.sqrt(pressure / rho)
+    mu, dmu = mu_of_inertial(model, fns, rate * scale)
+    eta = mu * pressure / big
+    return eta, (dmu * scale * pressure - eta * rate / big) / big
+
+
+@njit(cache=True)
+def shear_rate_at_stress_across(stress, mu, p_f, extra, across, model, fns):
+    """The shear rate x with ``(mu + extra + mu_f(p_f, sqrt(x^2 + across^2))) x = stress``:
+    :func:`shear_rate_at_stress` where the frictional viscosity sees the shear-rate
+    magnitude of a face that also carries the rate ``across`` in the other direction
+    (an (r, z) cell); monotone in x, solved by safeguarded Newton."""
+    guess = stress / (mu + extra)
+    if not has_friction(model) or p_f == 0.0:
+        return guess
+    lo, hi = min(0.0, guess), max(0.0, guess)
+    x = 0.5 * (lo + hi)
+    for _ in range(200):
+        size = math.sqrt(x * x + across * across)
+        mf, dmf = frictional_viscosity(model, fns, p_f, size)
+        f = (mu + extra + mf) * x - stress
+        if f == 0.0:
+            return x
+        if f > 0.0:
+            hi = x
+        else:
+            lo = x
+        if hi - lo <= 1e-15 * max(abs(lo), abs(hi)):
+            break
+        slope = mu + extra + mf + (x * x * dmf / size if size > 0.0 else 0.0)
+        step = x - f / slope
+        x = step if lo <= step <= hi else 0.5 * (lo + hi)
+    return x

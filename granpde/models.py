@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -59,6 +59,8 @@ class Model:
     choices: dict[str, Choice]
     options: dict = field(default_factory=dict)
     dilatancy: float = 0.0
+    #: the constant viscosity of the ``newtonian`` family [Pa s] (0 for the others)
+    viscosity: float = 0.0
 
     def __post_init__(self):
         # the dicts are private copies; freeze them against mutation by users
@@ -97,6 +99,8 @@ class Model:
         out.update({role: c.describe() for role, c in self.choices.items()})
         if self.family == "mu_i":
             out["dilatancy"] = self.dilatancy
+        if self.family == "newtonian":
+            out["viscosity"] = self.viscosity
         return out
 
     def check_nu(self, nu, name: str = "nu"):
@@ -360,11 +364,27 @@ def mu_i(
     return model
 
 
+def newtonian(*, viscosity: float = 1.0, nu_max: float = 0.63,
+              restitution: float = 0.9) -> Model:
+    """A Newtonian fluid of constant ``viscosity`` [Pa s]: no closures, for verification
+    against exact solutions of the (r, z) cells. ``nu_max`` is the solids fraction of
+    its hydrostatic pressure (unless the scene gives one); ``restitution`` is carried
+    for interface symmetry and unused."""
+    eta = check_scalar("viscosity", viscosity)
+    if eta <= 0:
+        msg = f"viscosity must be > 0 [Pa s], got {eta}"
+        raise ValueError(msg)
+    options = dict(viscosity=viscosity, nu_max=nu_max, restitution=restitution)
+    model = _build("newtonian", restitution, nu_max, {}, {}, options)
+    return replace(model, viscosity=eta)
+
+
 FACTORIES: dict[str, Callable[..., Model]] = {
     "ktgf": ktgf,
     "ktgf_friction": ktgf_friction,
     "divergence": divergence,
     "mu_i": mu_i,
+    "newtonian": newtonian,
 }
 
 

@@ -76,6 +76,9 @@ class SteadySpec:
             differences, such as regularised friction).
         complements: the rate kernel accepts, after the fields, one extra data
             row per ``logit`` field holding ``upper - x`` to full precision.
+        cross: on a 2-D grid, a cell's rate depends only on the cells of its row and
+            its column within ``stencil`` (a cross, as a 5-point Laplacian), not on the
+            whole box: the sparse Jacobian then needs fewer colours.
     """
 
     fields: tuple[FieldSpec, ...]
@@ -85,6 +88,7 @@ class SteadySpec:
     constraint: tuple[int, np.ndarray, float] | None = None
     exact_block: tuple[int, object] | None = None
     complements: bool = False
+    cross: bool = False
 
     @classmethod
     def default(cls, state) -> SteadySpec:

@@ -12,6 +12,7 @@ PDE carries (:attr:`Couette.terms`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 from .._checks import check_positive, check_range, check_scalar
 from ..models import Model
@@ -40,10 +41,12 @@ class Wall:
     specularity: float = 0.5
     wall_restitution: float = 0.9
     value: float | None = None
+    #: the slip conditions this kind of wall takes
+    SLIPS: ClassVar[tuple[str, ...]] = SLIP_CONDITIONS
 
     def __post_init__(self):
-        if self.slip not in SLIP_CONDITIONS:
-            msg = f"unknown wall slip condition {self.slip!r}; known: {', '.join(SLIP_CONDITIONS)}"
+        if self.slip not in self.SLIPS:
+            msg = f"unknown wall slip condition {self.slip!r}; known: {', '.join(self.SLIPS)}"
             raise ValueError(msg)
         if self.temperature not in TEMPERATURE_CONDITIONS:
             msg = (
@@ -119,6 +122,10 @@ class Couette:
             raise ValueError(msg)
         if not isinstance(self.cells, int) or isinstance(self.cells, bool) or self.cells < 8:
             msg = f"cells must be an integer >= 8, got {self.cells!r}"
+            raise ValueError(msg)
+        if self.model.family == "newtonian":
+            msg = ("the newtonian family is solved in the (r, z) cells (kind = "
+                   "'couette_depth'), not in the radial Couette cell")
             raise ValueError(msg)
         if not self.model.is_kinetic and (self.inner.slips or self.outer.slips
                                           or self.centrifugal):

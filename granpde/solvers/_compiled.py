@@ -18,8 +18,8 @@ from numba import cfunc, njit
 from ..core import IDENTITY, LOG, LOGIT, to_x
 from ..pdes.spec import BLOCK, RATES
 
-__all__ = ["IDENTITY", "LOG", "LOGIT", "banded_jacobian", "constraint_row", "no_block",
-           "residual", "rhs_cfunc"]
+__all__ = ["IDENTITY", "LOG", "LOGIT", "banded_jacobian", "constraint_row", "grid_rhs_cfunc",
+           "no_block", "residual", "rhs_cfunc"]
 
 _EPS = math.sqrt(np.finfo(np.float64).eps)
 _CBRT_EPS = np.finfo(np.float64).eps ** (1.0 / 3.0)
@@ -44,6 +44,32 @@ def rhs_cfunc(rhs, scalar: bool):
                     out[0, :] = rhs(data[0], 0.0)
                 else:
                     out[:] = rhs(data[: out.shape[0]], 0.0)
+            except Exception:
+                out[:] = np.nan
+
+        _CFUNCS[key] = rates
+    return _CFUNCS[key]
+
+
+def grid_rhs_cfunc(rhs, scalar: bool, shape: tuple[int, ...]):
+    """:func:`rhs_cfunc` for a grid of ``shape`` (a 2-D grid: the cells flattened in C
+    order, as :data:`RATES` passes them)."""
+    key = (rhs, scalar, shape)
+    if key not in _CFUNCS:
+        if len(_CFUNCS) >= 64:
+            _CFUNCS.pop(next(iter(_CFUNCS)))
+        cells = int(np.prod(shape))
+
+        @cfunc(RATES)
+        def rates(data, out, a, b, c, w, fns):
+            try:
+                rows = out.shape[0]
+                if scalar:
+                    out[0, :] = rhs(np.ascontiguousarray(data[0]).reshape(shape),
+                                    0.0).reshape(cells)
+                else:
+                    full = np.ascontiguousarray(data[:rows]).reshape((rows, *shape))
+                    out[:] = np.ascontiguousarray(rhs(full, 0.0)).reshape((rows, cells))
             except Exception:
                 out[:] = np.nan
 

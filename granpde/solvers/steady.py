@@ -1,13 +1,14 @@
 """Steady states by pseudo-transient continuation with Newton (PTC).
 
-Works on any py-pde PDE on a 1-D grid: granpde's own classes describe their
+Works on any py-pde PDE on a 1-D or 2-D grid: granpde's own classes describe their
 unknowns with :meth:`steady_spec` (bounded transforms, scales, a conserved
 quantity's constraint); any other :class:`~pde.PDEBase` gets identity
 transforms and its numba right-hand side.
 
 Each pseudo-time step is an implicit Euler step ``(y - y_old)/dtau = R(y)``
-solved by Newton with a banded finite-difference Jacobian (a bordered solve
-when a constraint holds a conserved quantity); ``dtau`` grows when Newton
+solved by Newton with a banded finite-difference Jacobian on 1-D grids, a coloured
+sparse one on 2-D grids (:mod:`.sparse_ptc`; a bordered solve when a constraint holds
+a conserved quantity); ``dtau`` grows when Newton
 converges fast and shrinks when it does not, until the steps are plain
 Newton on ``R(y) = 0``. A Jacobian is kept while Newton contracts fast, also
 into the next step (chord iterations). The whole loop is compiled
@@ -24,7 +25,7 @@ import numpy as np
 
 from ..closures.runtime import NO_FUNCTIONS
 from ..pdes.spec import SteadySpec
-from . import _compiled, _ptc
+from . import _compiled, _ptc, sparse_ptc
 from .transforms import Transforms
 
 
@@ -78,6 +79,8 @@ class SteadyResult:
 TOL = 1e-8
 #: orders of the steady residual: the PDE's rates, or its high-order steady residuals
 ORDERS = (2, 4, 6)
+#: linear algebra of the Newton steps: banded LU (1-D), sparse LU, ILU-GMRES, or by grid
+METHODS = ("auto", "banded", "sparse", "krylov")
 
 
 def _kernels(pde, state, order: int) -> tuple:
@@ -90,7 +93,11 @@ def _kernels(pde, state, order: int) -> tuple:
         return pde.rate_kernel()
     rhs = pde.make_pde_rhs(state, backend="numba")
     empty = np.zeros(1)
-    return _compiled.rhs_cfunc(rhs, state.data.ndim == 1), (empty,) * 4, NO_FUNCTIONS
+    shape = state.grid.shape
+    scalar = state.data.shape == shape
+    if len(shape) == 1:
+        return _compiled.rhs_cfunc(rhs, scalar), (empty,) * 4, NO_FUNCTIONS
+    return _compiled.grid_rhs_cfunc(rhs, scalar, shape), (empty,) * 4, NO_FUNCTIONS
 
 
 _KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compiled.LOGIT}
@@ -115,10 +122,17 @@ class SteadyProblem:
             msg = "the steady solver needs a state of this PDE"
             raise ValueError(msg)
         grid = state.grid if state is not None else pde.grid
-        if grid.num_axes != 1 or (state is not None and (state.data.ndim not in (1, 2) or (
-                state.data.ndim == 2 and state.data.shape[1:] != grid.shape))):
-            msg = "the steady solver handles scalar fields or collections of them on 1-D grids"
+        if grid.num_axes not in (1, 2) or (state is not None and state.data.shape not in (
+                grid.shape, (state.data.shape[0], *grid.shape))):
+            msg = ("the steady solver handles scalar fields or collections of them on 1-D and "
+                   "2-D grids")
             raise ValueError(msg)
+        if order > 2 and grid.num_axes != 1:
+            msg = f"order={order} is available on 1-D grids only"
+            raise ValueError(msg)
+        #: the grid's shape (cells are flattened in C order)
+        self.grid_shape = tuple(grid.shape)
+        cells = int(np.prod(grid.shape))
         self.pde = pde
         self.spec = spec or (pde.steady_spec(order=order) if order > 2 else pde.steady_spec()
                              if hasattr(pde, "steady_spec") else SteadySpec.default(state))
@@ -136,9 +150,10 @@ class SteadyProblem:
             self.exact_field, self.block = self.spec.exact_block
         self.template = state
         if state is None:
-            self.shape = (len(self.spec.fields), grid.shape[0])
+            self.shape = (len(self.spec.fields), cells)
         else:
-            self.shape = (1, state.data.size) if state.data.ndim == 1 else state.data.shape
+            scalar = state.data.shape == grid.shape
+            self.shape = (1, cells) if scalar else (state.data.shape[0], cells)
         nf = self.shape[0]
         self.kinds = np.array([_KINDS[f.transform] for f in self.spec.fields])
         self.order = list(range(nf))
@@ -188,15 +203,42 @@ class SteadyProblem:
                                   self.complements, self.exact_field, central, ab)
         return ab
 
-    def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step):
-        """Run the compiled loop from ``y`` (updated in place): ``(status, iterations,
-        jacobians, residual, history)``."""
+    def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step,
+              method: str = "auto"):
+        """Run the loop from ``y`` (updated in place): ``(status, iterations, jacobians,
+        residual, history)``; ``method`` (:data:`METHODS`) picks the linear algebra."""
         history = np.full(max_iter + 1, np.nan)
+        path = self.linear_path(method)
+        if path != "banded":
+            newton = sparse_ptc.SparseNewton(self, "direct" if path == "sparse" else
+                                             "krylov" if path == "krylov" else "auto")
+            status, iterations, jacobians, norm = sparse_ptc.ptc(
+                newton, y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau,
+                max_step=max_step, history=history)
+            return status, iterations, jacobians, norm, [float(v) for v in
+                                                         history[:iterations + 1]]
         status, iterations, jacobians, norm = _ptc.ptc(
             self.rates, self.block, *self.args, self.fns, y, *self._common(), self.spec.stencil,
             self.reach, self.order_array, self.complements, self.exact_field, tol, floor_tol,
             max_iter, dtau, max_step, history)
         return status, iterations, jacobians, norm, [float(v) for v in history[:iterations + 1]]
+
+    def linear_path(self, method: str) -> str:
+        """``"banded"`` (1-D grids), ``"sparse"`` (direct), ``"krylov"`` or, for
+        ``"auto"`` on a 2-D grid, ``"sparse-auto"`` (direct, Krylov from
+        :data:`~.sparse_linear.KRYLOV_UNKNOWNS`)."""
+        if method not in METHODS:
+            msg = f"method must be one of {', '.join(METHODS)}, got {method!r}"
+            raise ValueError(msg)
+        if method == "banded" and len(self.grid_shape) != 1:
+            msg = "method='banded' needs a 1-D grid; use 'sparse' or 'krylov'"
+            raise ValueError(msg)
+        if self.exact_field >= 0 and len(self.grid_shape) != 1:
+            msg = "an exact_block is available on 1-D grids only"
+            raise ValueError(msg)
+        if method == "auto":
+            return "banded" if len(self.grid_shape) == 1 else "sparse-auto"
+        return method
 
     def worst(self) -> tuple[str, int]:
         """Field and cell of the largest scaled residual of the last evaluation."""
@@ -223,11 +265,12 @@ def solve_steady(
     floor_tol: float = 1e-6,
     unknowns: np.ndarray | None = None,
     order: int = 2,
+    method: str = "auto",
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
     Args:
-        pde: a py-pde PDE on a 1-D grid (granpde's classes or a user's own).
+        pde: a py-pde PDE on a 1-D or 2-D grid (granpde's classes or a user's own).
         state: initial guess or warm start (a previous solution); with
             ``unknowns``, only the layout of the state (optional for granpde's PDEs).
         tol: convergence threshold of max |R|, the rates scaled by the time scale.
@@ -246,6 +289,10 @@ def solve_steady(
         order: 2, the PDE's own rates; 4 or 6, its steady residual of that order
             (``pde.high_order_kernel(order)``; best started from a second-order
             solution, as :func:`~granpde.analysis.couette.solve_couette` does).
+        method: the linear algebra (:data:`METHODS`): ``"auto"`` is the banded LU on a
+            1-D grid and the sparse path on a 2-D grid (coloured sparse Jacobian,
+            SuperLU, ILU-preconditioned GMRES for large systems); ``"sparse"`` and
+            ``"krylov"`` force one of those (on 1-D grids too: same iterates as banded).
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
@@ -269,7 +316,8 @@ def solve_steady(
     y = np.ascontiguousarray(y)
     start = time.perf_counter()
     status, iterations, jacobians, norm, history = prob.solve(
-        y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step)
+        y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
+        method=method)
     seconds = time.perf_counter() - start
     if status in (_ptc.CONVERGED, _ptc.STALLED):
         return SteadyResult(None, norm, iterations, seconds, history, jacobians,
