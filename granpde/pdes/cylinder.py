@@ -62,6 +62,17 @@ class CylinderPDE(GranularPDEBase):
             return kinetic.rates, self.kernel.args, fns
         return viscous.rates, (self.a, self.b, self.c, np.zeros(0)), fns
 
+    def rates(self, data: np.ndarray) -> np.ndarray:
+        """The compiled right-hand side of ``data`` (fields [+ packing gap], cells)."""
+        data = np.ascontiguousarray(data, dtype=float)
+        out = np.empty((len(self.fields), data.shape[1]))
+        fns = self.scene.model.runtime[1]
+        if self.kinetic:
+            kinetic._rates(data, out, *self.kernel.args, fns)
+        else:
+            viscous._rates(data, out, self.a, self.b, self.c, fns)
+        return out
+
     def fluxes(self, data: np.ndarray) -> dict:
         """Face fluxes of ``data`` (fields, cells): ``r`` and ``z`` (dicts of face rows,
         shaped (N_r + 1, N_z) and (N_r, N_z + 1)), ``walls`` (kinetic: slip speed,
