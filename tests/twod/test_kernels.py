@@ -37,8 +37,8 @@ def _scenes():
     yield kinetic_cell("mu_i", bottom=CellWall())
     yield kinetic_cell("newtonian", p_top=0.0)
     base = kinetic_cell("ktgf")
-    full = (Patch("outer", 0.0, base.height, 10.0, HOT), Patch("bottom", 0.0, base.r_outer, 0.0, JJ),
-            Patch("top", 0.0, base.r_outer, 0.0, SLIP))
+    full = (Patch("outer", 0.0, base.height, 10.0, HOT),
+            Patch("bottom", 0.0, base.r_outer, 0.0, JJ), Patch("top", 0.0, base.r_outer, 0.0, SLIP))
     yield base.with_(r_inner=0.0, patches=full)  # a full cylinder: the axis
 
 
@@ -107,7 +107,7 @@ def _mms_rates(family, n):
     eps = 1e-5
 
     def local(r, z):
-        u, temp, nu = fields(r, z)
+        _, temp, nu = fields(r, z)
         ur = (fields(r + eps, z)[0] / (r + eps) - fields(r - eps, z)[0] / (r - eps)) / (2 * eps)
         uz = (fields(r, z + eps)[0] - fields(r, z - eps)[0]) / (2 * eps)
         g_r, g_z = r * ur, uz
