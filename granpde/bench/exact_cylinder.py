@@ -72,10 +72,10 @@ class SplitBottomSeries:
                 bottom = self.omega * r if r > split else 0.0
                 return (bottom - self.couette(r)) * phi(r) * r
 
-            num = (quad(floor, lo, split, limit=400, epsabs=1e-15, epsrel=1e-11)[0]
-                   + quad(floor, split, hi, limit=400, epsabs=1e-15, epsrel=1e-11)[0])
+            num = (quad(floor, lo, split, limit=400, epsabs=1e-15, epsrel=1e-10)[0]
+                   + quad(floor, split, hi, limit=400, epsabs=1e-15, epsrel=1e-10)[0])
             den = quad(lambda r, phi=phi: phi(r) ** 2 * r, lo, hi, limit=400, epsabs=1e-15,
-                       epsrel=1e-11)[0]
+                       epsrel=1e-10)[0]
             out[n] = num / den
         return out
 
