@@ -75,10 +75,12 @@ def test_resting_kinetic_bed_is_hydrostatic():
         assert np.abs(sol.u_theta).max() < 1e-12
         assert np.ptp(sol.nu, axis=0).max() < 1e-12  # every column the same
 
-        def fraction(p):
-            return core.fraction_at_pressure(*model.runtime, scene.density, t_wall, p)[0]
+        rho, g = scene.density, scene.gravity
 
-        column = solve_ivp(lambda z, p: [-scene.density * scene.gravity * fraction(p[0])],
+        def fraction(p, rho=rho):
+            return core.fraction_at_pressure(*model.runtime, rho, t_wall, p)[0]
+
+        column = solve_ivp(lambda z, p, rho=rho, g=g: [-rho * g * fraction(p[0])],
                            (scene.height, 0.0), [scene.p_top], rtol=1e-12, atol=1e-12,
                            dense_output=True)
         exact = [fraction(column.sol(z)[0]) for z in sol.z]
@@ -115,7 +117,8 @@ def test_gravity_moves_and_narrows_the_mu_i_band_with_depth():
     same."""
     sol = solve_cylinder(_henann(cells_r=32, cells_z=8, omega=0.5), tol=1e-10)
     centre, width = np.array([_band(sol, k) for k in range(8)]).T
-    assert np.all(np.diff(width) > 0) and width[-1] > 1.1 * width[0], width
+    assert np.all(np.diff(width) > 0), width
+    assert width[-1] > 1.1 * width[0], width
     assert np.all(np.diff(centre) > 0), centre
     flat = solve_cylinder(_henann(cells_r=32, cells_z=8, omega=0.5, gravity=0.0, p_top=50.0),
                           tol=1e-10)
