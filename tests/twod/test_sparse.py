@@ -1,0 +1,153 @@
+"""The sparse steady path: colouring, the coloured Jacobian against dense finite
+differences, the bordered solve against a dense one, the same iterates as the banded path
+in 1-D, and a user's own py-pde PDE on a 2-D grid."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from pde import CylindricalSymGrid, PDEBase, ScalarField
+from scipy.sparse import csr_matrix
+
+from granpde import models
+from granpde.pdes.couette import CouettePDE
+from granpde.pdes.cylinder import CylinderPDE
+from granpde.scenes.couette import Couette, Wall
+from granpde.scenes.cylinder import CellWall
+from granpde.solvers.sparse_jacobian import Pattern
+from granpde.solvers.sparse_linear import SparseSystem
+from granpde.solvers.sparse_ptc import SparseNewton
+from granpde.solvers.steady import SteadyProblem, solve_steady
+
+from . import HOT, JJ, kinetic_cell
+
+
+@given(nr=st.integers(3, 9), nz=st.integers(3, 9), cross=st.booleans())
+def test_colouring_never_puts_two_cells_of_one_row_together(nr, nz, cross):
+    assert Pattern((nr, nz), 1, 1, cross).is_valid_colouring()
+
+
+@given(n=st.integers(5, 40), stencil=st.integers(1, 2), extra=st.integers(0, 2))
+def test_one_dimensional_colouring_with_wall_reach(n, stencil, extra):
+    reach = min(stencil + extra, 2 * stencil)
+    if n < 2 * stencil + 1:
+        return
+    assert Pattern((n,), stencil, reach).is_valid_colouring()
+
+
+SCENES = {
+    "ktgf": kinetic_cell("ktgf", inner=JJ, bottom=HOT, cells_r=5, cells_z=4),
+    "friction": kinetic_cell("ktgf_friction", bottom=CellWall(), cells_r=4, cells_z=5),
+    "mu_i": kinetic_cell("mu_i", omega=0.5, bottom=CellWall(), cells_r=5, cells_z=4),
+}
+_SUCCESSES: dict[str, int] = {}
+
+
+@settings(max_examples=12)
+@given(name=st.sampled_from(sorted(SCENES)), seed=st.integers(0, 2**16))
+def test_coloured_jacobian_equals_dense_differences(name, seed):
+    """Every entry of the coloured sparse Jacobian (and no entry outside its pattern)
+    against a dense central-difference Jacobian of the whole residual, at random states."""
+    pde = CylinderPDE(SCENES[name])
+    prob = SteadyProblem(pde)
+    rng = np.random.default_rng(seed)
+    y = prob.transforms.to_y(pde.initial_data())
+    y = np.ascontiguousarray(y + 0.1 * rng.standard_normal(y.shape))
+    newton = SparseNewton(prob)
+    newton.residual(y)
+    newton.jacobian(y)
+    sparse = csr_matrix((newton.values, newton.indices, newton.indptr)).toarray()
+    n = y.size
+    dense = np.empty((n, n))
+    for col in range(n):
+        e = np.zeros(n)
+        e[col] = 1e-6
+        step = prob.deinterleave(e)
+        dense[:, col] = (prob.interleave(prob.residual(y + step))
+                         - prob.interleave(prob.residual(y - step))) / 2e-6
+    scale = np.abs(dense).max()
+    np.testing.assert_allclose(sparse, dense, rtol=0, atol=2e-6 * scale)
+    _SUCCESSES[name] = _SUCCESSES.get(name, 0) + 1
+
+
+def test_every_jacobian_case_ran():
+    assert sum(_SUCCESSES.values()) >= 12, _SUCCESSES
+
+
+@given(n=st.integers(3, 30), seed=st.integers(0, 2**16), shift=st.floats(0.0, 10.0))
+def test_bordered_sparse_solve_equals_a_dense_solve(n, seed, shift):
+    rng = np.random.default_rng(seed)
+    dense = rng.standard_normal((n, n)) * (rng.random((n, n)) < 0.4)
+    dense += np.diag(n + rng.random(n))
+    structure = csr_matrix(np.where(dense != 0, 1.0, 0.0) + np.eye(n))
+    jac = csr_matrix((np.asarray(-dense[structure.nonzero()]).ravel(),
+                      structure.indices, structure.indptr), shape=(n, n))
+    last = rng.standard_normal(n) + np.eye(n)[-1] * n
+    system = SparseSystem(jac.indptr.astype(np.int64), jac.indices.astype(np.int64),
+                          bordered=True)
+    system.factor(jac.data.copy(), shift, last)
+    full = dense + shift * np.eye(n)
+    full[-1] = last
+    b = rng.standard_normal(n)
+    np.testing.assert_allclose(system.solve(b), np.linalg.solve(full, b), rtol=1e-9,
+                               atol=1e-9 * np.abs(np.linalg.solve(full, b)).max())
+
+
+@pytest.mark.parametrize("confinement", [{"fill": 0.5}, {"pressure": 50.0}])
+def test_sparse_and_banded_paths_take_the_same_iterates_in_1d(confinement):
+    scene = Couette(models.ktgf(), 0.05, 0.07, 1.0, 2e-3, 2500.0, cells=32,
+                    inner=Wall("johnson_jackson", "johnson_jackson"), **confinement)
+    pde = CouettePDE(scene)
+    banded = solve_steady(pde, tol=1e-10)
+    sparse = solve_steady(pde, tol=1e-10, method="sparse")
+    assert (banded.iterations, banded.jacobians) == (sparse.iterations, sparse.jacobians)
+    a, b = np.array(banded.history), np.array(sparse.history)
+    big = a > 1e-6
+    np.testing.assert_allclose(a[big], b[big], rtol=1e-6)
+    np.testing.assert_allclose(banded.unknowns, sparse.unknowns, rtol=0, atol=1e-12)
+
+
+def test_krylov_path_reaches_the_direct_solution():
+    scene = kinetic_cell("ktgf", cells_r=8, cells_z=8)
+    pde = CylinderPDE(scene)
+    direct = solve_steady(pde, tol=1e-10)
+    krylov = solve_steady(pde, tol=1e-10, method="krylov")
+    np.testing.assert_allclose(krylov.data, direct.data, rtol=1e-8)
+
+
+class Reaction(PDEBase):
+    """A user's PDE: d_t c = lap c - c^3 + s on a hollow cylinder, c = 0 on its walls
+    (py-pde's operator and its numba backend; nothing of granpde)."""
+
+    def __init__(self, source):
+        super().__init__()
+        self.source = source
+        self.bc = {"r": {"value": 0.0}, "z": {"value": 0.0}}
+
+    def evolution_rate(self, state, t=0):
+        return state.laplace(self.bc) - state**3 + self.source
+
+    def make_evolution_rate(self, state, backend):
+        lap = state.grid.make_operator("laplace", bc=self.bc, backend=backend)
+        source = self.source
+
+        def rhs(data, t):
+            return lap(data) - data**3 + source
+
+        return rhs
+
+
+def test_a_users_pde_on_a_cylindrical_grid():
+    """solve_steady on a user's PDEBase subclass on a 2-D CylindricalSymGrid (its numba
+    right-hand side): the steady state zeroes the PDE's own numpy rates too, and is
+    symmetric about mid-height as the problem is."""
+    grid = CylindricalSymGrid((0.5, 1.5), (0.0, 1.0), (12, 10))
+    pde = Reaction(30.0)
+    res = solve_steady(pde, ScalarField(grid, 0.1), tol=1e-10)
+    assert res.residual < 1e-10
+    c = res.state.data
+    assert c.min() > 0
+    assert np.abs(pde.evolution_rate(res.state).data).max() < 1e-8 * 30.0
+    np.testing.assert_allclose(c, c[:, ::-1], rtol=1e-9)
