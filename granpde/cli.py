@@ -84,7 +84,37 @@ def _solve_couette(data: dict, args) -> dict:
     return out
 
 
-SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette}
+def _solve_cylinder(data: dict, args) -> dict:
+    from .analysis.cylinder import solve_cylinder
+    from .io_cylinder import cylinder_from_dict
+    from .solvers.steady import SteadyStateError
+
+    scene, options = cylinder_from_dict(data)
+    try:
+        sol = solve_cylinder(scene, **options)
+    except SteadyStateError as err:
+        raise SolverFailure(str(err)) from None
+    out = sol.to_dict()
+    lid = scene.lid_validity()
+    print(f"{scene.kind}, {scene.model.family} model, {scene.cells_r} x {scene.cells_z} cells, "
+          f"Fr = {lid['froude']:.2g}, surface rise {lid['rise_in_diameters']:.2g} d")
+    for name, value in sol.torque.items():
+        print(f"  {'torque ' + name:<24s} {_fmt(value):>16s}  N m")
+    for name, value, unit in (("torque_imbalance", out["torque_imbalance"], "-"),
+                              ("residual", out["residual"], "-"),
+                              ("iterations", out["iterations"], ""),
+                              ("seconds", out["seconds"], "s")):
+        print(f"  {name:<24s} {_fmt(value):>16s}  {unit}")
+    if args.plot:
+        sol.plot(args.plot)
+        print(f"wrote {args.plot}")
+    return out
+
+
+SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette,
+           "couette_depth": _solve_cylinder, "split_bottom": _solve_cylinder}
+#: kinds whose results --plot draws
+PLOTTED = {"couette", "couette_depth", "split_bottom"}
 
 
 def cmd_solve(args) -> int:
@@ -93,8 +123,8 @@ def cmd_solve(args) -> int:
     if kind not in SOLVERS:
         msg = f"unknown scene kind {kind!r}; known: {', '.join(SOLVERS)}"
         raise io.SceneError(msg)
-    if kind != "couette" and args.plot:
-        msg = "--plot is only available for couette scenes"
+    if kind not in PLOTTED and args.plot:
+        msg = f"--plot is available for {', '.join(sorted(PLOTTED))} scenes"
         raise io.SceneError(msg)
     out = SOLVERS[kind](data, args)
     if args.json:
@@ -156,7 +186,8 @@ def build_parser() -> argparse.ArgumentParser:
     solve = sub.add_parser("solve", help="solve a scene file")
     solve.add_argument("scene", type=Path, help="TOML scene file")
     solve.add_argument("--json", type=Path, help="write the result as JSON")
-    solve.add_argument("--plot", type=Path, help="write the profiles as PNG (Couette)")
+    solve.add_argument("--plot", type=Path, help="write the profiles (Couette) or the (r, z) "
+                       "maps as PNG")
     solve.set_defaults(func=cmd_solve)
     compare = sub.add_parser("compare", help="the paper's comparison of the model families in "
                              "a Couette cell (figures, CSV, JSON)")

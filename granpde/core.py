@@ -288,8 +288,8 @@ def hydrostatic_pressure(p_top, rho, fraction, g, depth):
 
 @njit(cache=True)
 def inertial_number(rate, diameter, rho, pressure):
-    """I = |shear rate| d / sqrt(p / rho_s)."""
-    return abs(rate) * diameter / math.sqrt(pressure / rho)
+    """I = |shear rate| d / sqrt(p / rho_s) (scalars or arrays)."""
+    return np.abs(rate) * diameter / np.sqrt(pressure / rho)
 
 
 @njit(cache=True)

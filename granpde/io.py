@@ -130,7 +130,8 @@ def _number(name: str, value) -> float:
 def scene_kind(data: dict) -> str:
     scene = data.get("scene")
     if not isinstance(scene, dict) or "kind" not in scene:
-        msg = "the scene file needs [scene] kind = \"simple_shear\" or \"couette\""
+        msg = ("the scene file needs [scene] kind = \"simple_shear\", \"couette\", "
+               "\"couette_depth\" or \"split_bottom\"")
         raise SceneError(msg)
     check_keys("scene", scene, {"kind", "name"})
     return scene["kind"]

@@ -18,6 +18,8 @@ from ..solvers.steady import SteadyResult, solve_steady
 COARSEST = 8
 #: steps of the regularisation homotopies (mu(I), friction) per decade
 HOMOTOPY_FACTOR = 10.0
+#: default residual threshold: the torque balance of the patches then closes to < 1e-10
+TOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -182,8 +184,10 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
     (:func:`newtonian_twin`); the mu(I) regularisation and a frictional viscosity's
     regularisation are reached by homotopy on the coarsest grid. ``initial``, a previous
     solution (any grid, any speed: u rescaled by the speed ratio, T by its square), is a
-    warm start on the scene's grid.
+    warm start on the scene's grid. The residual threshold ``tol`` defaults to
+    :data:`TOL`.
     """
+    solver_options = {"tol": TOL, **solver_options}
     pde = CylinderPDE(scene)
     if initial is not None:
         y = _warm_unknowns(initial, pde)

@@ -1,0 +1,92 @@
+"""``granpde solve`` on (r, z) scene files: the JSON contract and the bad-input rules."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from granpde.cli import EXIT_BAD_INPUT, main
+
+SCENE = """
+[scene]
+kind = "{kind}"
+[geometry]
+r_inner = 0.065
+r_outer = 0.105
+height = 0.02
+{split}
+[drive]
+omega = 0.16
+[gravity]
+g = 9.81
+[top]
+pressure = 1.5
+[material]
+diameter = 3e-4
+density = 2500.0
+[model]
+family = "{family}"
+{model}
+[numerics]
+cells_r = {cells_r}
+cells_z = 6
+"""
+
+
+def _write(tmp_path, kind="couette_depth", family="newtonian", model='viscosity = 0.5',
+           split="", cells_r=8):
+    path = tmp_path / "scene.toml"
+    path.write_text(SCENE.format(kind=kind, family=family, model=model, split=split,
+                                 cells_r=cells_r))
+    return path
+
+
+@pytest.mark.parametrize(("kind", "split", "family", "model"), [
+    ("couette_depth", "", "newtonian", "viscosity = 0.5"),
+    ("split_bottom", "r_split = 0.085", "mu_i", ""),
+])
+def test_json_contract(tmp_path, capsys, kind, split, family, model):
+    path = _write(tmp_path, kind, family, model, split)
+    out = tmp_path / "out.json"
+    png = tmp_path / "maps.png"
+    assert main(["solve", str(path), "--json", str(out), "--plot", str(png)]) == 0
+    data = json.loads(out.read_text())
+    assert len(data["r"]) == 8
+    assert len(data["z"]) == 6
+    for key in ("u_theta", "omega", "nu", "pressure", "shear_rate", "inertial_number"):
+        assert np.shape(data[key]) == (8, 6), key
+    assert data["temperature"] is None
+    assert set(data["torque"]) == {p for p in data["scene"]["patches"]}
+    assert abs(data["torque_imbalance"]) < 1e-10
+    assert sum(data["torque"].values()) == pytest.approx(0.0, abs=1e-10 * max(
+        abs(v) for v in data["torque"].values()))
+    for key in ("residual", "iterations", "seconds"):
+        assert math.isfinite(data[key])
+    np.testing.assert_allclose(np.array(data["omega"]) * np.array(data["r"])[:, None],
+                               data["u_theta"], rtol=1e-12)
+    assert data["scene"]["kind"] == kind
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "torque_imbalance" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("changes", "message"), [
+    ({"split": "r_split = 0.085"}, "r_split is for a split bottom"),
+    ({"kind": "split_bottom", "split": "r_split = 0.2"}, "r_split must lie between"),
+    ({"kind": "split_bottom"}, "missing key(s) r_split"),
+    ({"cells_r": 3}, "cells_r must be an integer >= 4"),
+    ({"model": "viscosity = -1.0"}, "viscosity must be > 0"),
+    ({"kind": "bowl"}, "unknown scene kind 'bowl'"),
+    ({"family": "mu_i", "model": "", "kind": "split_bottom", "split": "r_split = 0.085\n"
+      "[walls.bottom]\nslip = 'johnson_jackson'"}, "no granular temperature"),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, changes, message):
+    path = _write(tmp_path, **changes)
+    out = tmp_path / "out.json"
+    assert main(["solve", str(path), "--json", str(out)]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert message in err, err
+    assert not out.exists()
