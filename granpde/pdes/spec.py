@@ -79,6 +79,10 @@ class SteadySpec:
         cross: on a 2-D grid, a cell's rate depends only on the cells of its row and
             its column within ``stencil`` (a cross, as a 5-point Laplacian), not on the
             whole box: the sparse Jacobian then needs fewer colours.
+        difference_step: relative step of the sparse path's finite differences (default
+            sqrt(machine epsilon)); rates that change on a scale far below the unknowns'
+            own (a regularised yield stress) want a smaller one: the truncation error
+            falls with the step, the round-off error grows only as epsilon / step.
     """
 
     fields: tuple[FieldSpec, ...]
@@ -89,6 +93,7 @@ class SteadySpec:
     exact_block: tuple[int, object] | None = None
     complements: bool = False
     cross: bool = False
+    difference_step: float | None = None
 
     @classmethod
     def default(cls, state) -> SteadySpec:

@@ -136,12 +136,12 @@ class Pattern:
 
 @njit(cache=True)
 def coloured_jacobian(rates, block, a, b, c, w, fns, y, r0, kinds, scale, upper, tscale, cfield,
-                      weights, target, complements, exact_field, central, order, group_ptr,
+                      weights, target, complements, exact_field, central, step, order, group_ptr,
                       group_cells, cptr, cidx, tptr, trow, tpos, values):
     """CSR values of dR/dy (structure of :meth:`Pattern.matrix_structure`) by finite
     differences, field by field and colour by colour as the banded path (forward, or
-    ``central``); the tridiagonal self-derivative of ``exact_field`` (if >= 0, 1-D grids)
-    from ``block``."""
+    ``central``; relative step ``step``, or if 0 the banded path's); the tridiagonal
+    self-derivative of ``exact_field`` (if >= 0, 1-D grids) from ``block``."""
     nf, nc = y.shape
     pos = np.empty(nf, dtype=np.int64)
     for p in range(nf):
@@ -154,7 +154,7 @@ def coloured_jacobian(rates, block, a, b, c, w, fns, y, r0, kinds, scale, upper,
     dxdy = np.empty_like(y)
     rate = np.empty_like(y)
     steps = np.zeros(nc)
-    rel = _CBRT_EPS if central else _EPS
+    rel = step if step > 0.0 else _CBRT_EPS if central else _EPS
     span = 2.0 if central else 1.0
     for f in range(nf):
         for colour in range(group_ptr.size - 1):

@@ -33,6 +33,11 @@ from .sparse_linear import KRYLOV_UNKNOWNS, Singular, SparseSystem
 METHODS = ("auto", "direct", "krylov")
 
 
+def spec_step(spec) -> float:
+    """The spec's relative finite-difference step (0: the default)."""
+    return spec.difference_step or 0.0
+
+
 class SparseNewton:
     """Residual, coloured Jacobian and factored ``I / dtau - J`` of a steady problem."""
 
@@ -65,7 +70,8 @@ class SparseNewton:
         cptr, cidx = self.pattern.neighbours
         tptr, trow, tpos = self.pattern.transpose
         coloured_jacobian(p.rates, p.block, *p.args, p.fns, y, self.res, *p._common(),
-                          p.complements, p.exact_field, self.central, p.order_array, ptr,
+                          p.complements, p.exact_field, self.central, spec_step(p.spec),
+                          p.order_array, ptr,
                           cells, cptr, cidx, tptr, trow, tpos, self.values)
         if self.bordered:
             constraint_row(y, p.kinds, p.transforms.scale, p.transforms.upper, p.cfield,
