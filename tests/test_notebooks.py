@@ -24,7 +24,7 @@ pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 
 NOTEBOOK_DIR = Path(__file__).resolve().parent.parent / "notebooks"
-EXPECTED = ("tutorial.ipynb", "paper_comparison.ipynb")
+EXPECTED = ("tutorial.ipynb", "paper_comparison.ipynb", "couette_depth.ipynb")
 NOTEBOOKS = [NOTEBOOK_DIR / name for name in EXPECTED]
 KERNEL_NAME = "python3"
 CELL_TIMEOUT = 300  # seconds per cell
