@@ -34,11 +34,11 @@ class GranularPDEBase(PDEBase):
         a, b, c = args[:-1]  # py-pde's numba backend freezes captured arrays (read-only):
         # the kernel gets writable copies and a fresh work array per call
 
-        def evolution_rate(state_data, t):
-            out = np.empty_like(state_data)
-            func(np.ascontiguousarray(state_data), out, a.copy(), b.copy(), c.copy(),
-                 np.zeros(0), fns)
-            return out
+        def evolution_rate(state_data, t):  # a 2-D grid's cells flattened for the kernel
+            data = np.ascontiguousarray(state_data).reshape((state_data.shape[0], -1))
+            out = np.empty_like(data)
+            func(data, out, a.copy(), b.copy(), c.copy(), np.zeros(0), fns)
+            return out.reshape(state_data.shape)
 
         return evolution_rate
 

@@ -7,7 +7,9 @@
 * :mod:`.bvp`: the same cell as an ODE boundary-value problem for ``solve_bvp``;
 * :mod:`.steppers`: granpde's and py-pde's time steppers run to a steady state;
 * :mod:`.workprecision`: the work-precision report (PNG, JSON, Markdown);
-* :mod:`.regularisation`: sensitivity to every regularisation parameter.
+* :mod:`.regularisation`: sensitivity to every regularisation parameter;
+* :mod:`.cylinder`, :mod:`.exact_cylinder`: the (r, z) cells' speed against error, and the
+  exact Newtonian split-bottom series.
 
 Run everything with :func:`run` or ``granpde bench [--quick] [--out DIR]``
 (``python -m granpde.bench`` works too). Heavy modules load on use.
@@ -52,6 +54,13 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
     paths["regularisation_json"].write_text(
         json.dumps(workprecision._jsonable(reg), indent=1))
     paths["regularisation_md"].write_text(regularisation.markdown(reg))
+    from . import cylinder
+
+    twod = cylinder.report(quick, log=log)
+    paths["cylinder_json"] = out / "cylinder.json"
+    paths["cylinder_md"] = out / "cylinder.md"
+    paths["cylinder_json"].write_text(json.dumps(workprecision._jsonable(twod), indent=1))
+    paths["cylinder_md"].write_text(cylinder.markdown(twod))
     if suite if suite is not None else not quick:
         rows = run_suite(log=log)
         paths["hard_cases_json"] = out / "hard_cases.json"
