@@ -203,7 +203,11 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
     def cold(shape):
         return _cold(scene.with_(cells_r=shape[0], cells_z=shape[1]), solver_options)
 
-    result = refine_grid(make, scene.shape, coarsest=coarsest, first=cold, **solver_options)
+    # kinetic warm starts go straight to Newton (its factors reused as chords: measured
+    # 3x faster on 64 x 64); the mu(I) cell is too stiff for that and ramps up from WARM_DTAU
+    warm = NEWTON_DTAU if scene.model.is_kinetic else WARM_DTAU
+    result = refine_grid(make, scene.shape, coarsest=coarsest, first=cold, warm_dtau=warm,
+                         **solver_options)
     return CylinderSolution(scene, pde, result)
 
 

@@ -73,41 +73,66 @@ def table_rows(nr: int, nz: int) -> int:
 
 
 @njit(cache=True)
+def _face_values(v, q, i, j, nr, nz, along_r, nu_max):
+    """nu and gap at r-face (i, j) (``along_r``) or z-face (i, j): the mean of the cells
+    beside it, extrapolated from the two cells next to a wall."""
+    if along_r:
+        if i == 0:
+            return core.logit_extrapolate(v[0, j], q[0, j], v[1, j], q[1, j], nu_max)
+        if i == nr:
+            return core.logit_extrapolate(v[nr - 1, j], q[nr - 1, j], v[nr - 2, j],
+                                          q[nr - 2, j], nu_max)
+        return 0.5 * (v[i - 1, j] + v[i, j]), 0.5 * (q[i - 1, j] + q[i, j])
+    if j == 0:
+        return core.logit_extrapolate(v[i, 0], q[i, 0], v[i, 1], q[i, 1], nu_max)
+    if j == nz:
+        return core.logit_extrapolate(v[i, nz - 1], q[i, nz - 1], v[i, nz - 2],
+                                      q[i, nz - 2], nu_max)
+    return 0.5 * (v[i, j - 1] + v[i, j]), 0.5 * (q[i, j - 1] + q[i, j])
+
+
+@njit(cache=True)
 def coefficient_table(nu, gap, nr, nz, par, memo, fns):
     """:func:`granpde.core.local` at the cells, the r-faces and the z-faces (wall faces:
-    nu and gap extrapolated from the two cells next to the wall)."""
+    nu and gap extrapolated from the two cells next to the wall). A memo filled for these
+    parameters is updated where nu or the gap changed only (the cells and the faces they
+    touch: a finite-difference column of nu recomputes a fifth of the table)."""
     model = par[MODEL:]
     nu_max = model[1]
     n = nr * nz
     rows = n + (nr + 1) * nz + nr * (nz + 1)
+    valid = memo.size == 1 + par.size + ROW * rows and memo[0] == 1.0
     memo, tab, holds = memo_table(memo, par, nu, gap, rows)
     if holds:
         return tab
+    for k in range(par.size):
+        if memo[1 + k] != par[k]:
+            valid = False
+    changed = np.ones((nr + 2, nz + 2), dtype=np.bool_)  # padded: walls look two cells in
     v, q = nu.reshape((nr, nz)), gap.reshape((nr, nz))
     for k in range(n):
-        store_coefficients(tab, k, nu[k], gap[k], core.local(model, fns, nu[k], gap[k]))
+        i, j = k // nz, k % nz
+        changed[i + 1, j + 1] = not valid or tab[k, 0] != nu[k] or tab[k, 1] != gap[k]
+        if changed[i + 1, j + 1]:
+            store_coefficients(tab, k, nu[k], gap[k], core.local(model, fns, nu[k], gap[k]))
     for i in range(nr + 1):
         for j in range(nz):
-            if i == 0:
-                x, y = core.logit_extrapolate(v[0, j], q[0, j], v[1, j], q[1, j], nu_max)
-            elif i == nr:
-                x, y = core.logit_extrapolate(v[nr - 1, j], q[nr - 1, j], v[nr - 2, j],
-                                              q[nr - 2, j], nu_max)
-            else:
-                x, y = 0.5 * (v[i - 1, j] + v[i, j]), 0.5 * (q[i - 1, j] + q[i, j])
-            store_coefficients(tab, n + i * nz + j, x, y, core.local(model, fns, x, y))
+            lo, hi = max(i - 1, 0), min(i, nr - 1)
+            if i == 0 or i == nr:
+                lo, hi = (0, 1) if i == 0 else (nr - 2, nr - 1)
+            if changed[lo + 1, j + 1] or changed[hi + 1, j + 1]:
+                x, y = _face_values(v, q, i, j, nr, nz, True, nu_max)
+                store_coefficients(tab, n + i * nz + j, x, y, core.local(model, fns, x, y))
     base = n + (nr + 1) * nz
     for i in range(nr):
         for j in range(nz + 1):
-            if j == 0:
-                x, y = core.logit_extrapolate(v[i, 0], q[i, 0], v[i, 1], q[i, 1], nu_max)
-            elif j == nz:
-                x, y = core.logit_extrapolate(v[i, nz - 1], q[i, nz - 1], v[i, nz - 2],
-                                              q[i, nz - 2], nu_max)
-            else:
-                x, y = 0.5 * (v[i, j - 1] + v[i, j]), 0.5 * (q[i, j - 1] + q[i, j])
-            store_coefficients(tab, base + i * (nz + 1) + j, x, y,
-                               core.local(model, fns, x, y))
+            lo, hi = max(j - 1, 0), min(j, nz - 1)
+            if j == 0 or j == nz:
+                lo, hi = (0, 1) if j == 0 else (nz - 2, nz - 1)
+            if changed[i + 1, lo + 1] or changed[i + 1, hi + 1]:
+                x, y = _face_values(v, q, i, j, nr, nz, False, nu_max)
+                store_coefficients(tab, base + i * (nz + 1) + j, x, y,
+                                   core.local(model, fns, x, y))
     seal_memo(memo, par)
     return tab
 

@@ -45,14 +45,15 @@ def interpolate_grid(y: np.ndarray, coarse: tuple[np.ndarray, ...],
 
 def refine_grid(make_pde: Callable[[tuple[int, ...]], object], shape: tuple[int, ...], *,
                 coarsest: int = 8, first: Callable[[tuple[int, ...]], SteadyResult] | None = None,
-                **options) -> SteadyResult:
+                warm_dtau: float = WARM_DTAU, **options) -> SteadyResult:
     """Steady state on the grid ``shape`` by grid sequencing.
 
     ``make_pde(shape)`` builds the PDE on a grid (granpde's), or a PDE and a state of it
     (any py-pde PDE); ``first(shape)`` solves the coarsest cold (default
     :func:`solve_steady` from that state or the PDE's first guess); a finer grid whose
-    warm start fails is solved by ``first`` too. The result adds up the work of all
-    grids; its ``levels`` are the coarser solutions.
+    warm start fails is solved by ``first`` too; the warm starts begin with the pseudo
+    time step ``warm_dtau`` (in time scales). The result adds up the work of all grids;
+    its ``levels`` are the coarser solutions.
     """
     def made(s):
         pde = make_pde(s)
@@ -69,7 +70,7 @@ def refine_grid(make_pde: Callable[[tuple[int, ...]], object], shape: tuple[int,
         guess = interpolate_grid(stages[-1].unknowns, coarse, pde.grid.axes_coords)
         try:
             stages.append(solve_steady(pde, state, unknowns=guess,
-                                       **{"dtau": WARM_DTAU, **options}))
+                                       **{"dtau": warm_dtau, **options}))
         except SteadyStateError:
             stages.append(cold(s))
     result = combined(stages)

@@ -3,10 +3,11 @@ dense last row (a bordered constraint).
 
 Direct: SuperLU (:func:`scipy.sparse.linalg.splu`) of the matrix, given to it as the CSC
 arrays of its transpose (the CSR arrays as they are: no conversion) and solved
-transposed. Iterative, from :data:`KRYLOV_UNKNOWNS` unknowns: GMRES preconditioned by
-an incomplete LU (:func:`scipy.sparse.linalg.spilu`) of the same matrix. A constraint
-row replaces the last equation; it is eliminated by a Schur complement on the leading
-block, as on the banded path (:mod:`.banded`).
+transposed; on 2-D grids in a nested-dissection order of the cells. Iterative, from
+:data:`KRYLOV_UNKNOWNS` unknowns: GMRES preconditioned by an incomplete LU
+(:func:`scipy.sparse.linalg.spilu`) of the same matrix. A constraint row replaces the
+last equation; it is eliminated by a Schur complement on the leading block, as on the
+banded path (:mod:`.banded`).
 """
 
 from __future__ import annotations
@@ -29,22 +30,37 @@ class Singular(ArithmeticError):
 
 
 class _Direct:
-    """SuperLU of a CSR matrix (factored as the CSC of its transpose)."""
+    """SuperLU of a CSR matrix (factored as the CSC of its transpose), in the unknowns'
+    ``order`` (a fill-reducing permutation, kept by SuperLU) or, without one, COLAMD's."""
 
-    def __init__(self, indptr, indices, n):
-        self.indptr, self.indices, self.n = indptr, indices, n
+    def __init__(self, indptr, indices, n, order=None):
+        self.n, self.order = n, order
+        if order is None:
+            self.indptr, self.indices, self.take = indptr, indices, None
+            return
+        source = csr_matrix((np.arange(indices.size, dtype=float), indices, indptr),
+                            shape=(n, n))[order][:, order]
+        source.sort_indices()
+        self.indptr, self.indices = source.indptr, source.indices
+        self.take = source.data.astype(np.int64)
 
     def factor(self, values):
         if not np.all(np.isfinite(values)):
             raise Singular
+        if self.take is not None:
+            values = values[self.take]
         a_t = csc_matrix((values, self.indices, self.indptr), shape=(self.n, self.n))
         try:
-            self.lu = splu(a_t, permc_spec="COLAMD")
+            self.lu = splu(a_t, permc_spec="COLAMD" if self.order is None else "NATURAL")
         except RuntimeError as err:  # "Factor is exactly singular"
             raise Singular from err
 
     def solve(self, b):
-        return self.lu.solve(b, trans="T")
+        if self.order is None:
+            return self.lu.solve(b, trans="T")
+        x = np.empty_like(b)
+        x[self.order] = self.lu.solve(b[self.order], trans="T")
+        return x
 
 
 class _Krylov(_Direct):
@@ -76,7 +92,10 @@ class SparseSystem:
     the 1/dtau shift) and eliminated by a Schur complement.
     """
 
-    def __init__(self, indptr, indices, *, bordered: bool = False, krylov: bool = False):
+    def __init__(self, indptr, indices, *, bordered: bool = False, krylov: bool = False,
+                 order: np.ndarray | None = None):
+        """``order``: a fill-reducing order of the unknowns for the direct solve (not
+        bordered; default COLAMD's)."""
         n = indptr.size - 1
         self.n, self.bordered = n, bordered
         rows = np.repeat(np.arange(n), np.diff(indptr))
@@ -90,8 +109,10 @@ class SparseSystem:
             self.last_rows = rows[self.last_column]
             lead = np.concatenate([[0], np.cumsum(np.bincount(rows[keep], minlength=m))])
             self.inner = solver(lead.astype(indptr.dtype), indices[keep], m)
-        else:
+        elif krylov:
             self.inner = solver(indptr, indices, n)
+        else:
+            self.inner = solver(indptr, indices, n, order)
 
     def factor(self, jacobian: np.ndarray, shift: float, last_row: np.ndarray | None = None):
         """Factor ``shift I - J`` (J's CSR values ``jacobian``). Raises :class:`Singular`."""

@@ -53,8 +53,11 @@ class SparseNewton:
         self.values = np.zeros(self.indices.size)
         self.bordered = problem.cfield >= 0
         krylov = method == "krylov" or (method == "auto" and nf * nc >= KRYLOV_UNKNOWNS)
+        cells = self.pattern.dissection
+        order = (cells[:, None] * nf + np.arange(nf)).ravel() if len(problem.grid_shape) == 2 \
+            else None
         self.system = SparseSystem(self.indptr, self.indices, bordered=self.bordered,
-                                   krylov=krylov)
+                                   krylov=krylov, order=order)
         self.method = "krylov" if krylov else "direct"
         self.row = np.zeros(nf * nc)
         self.central = nc > CENTRAL_CELLS
