@@ -16,8 +16,9 @@ import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix
 from scipy.sparse.linalg import LinearOperator, gmres, spilu, splu
 
-#: from this many unknowns the automatic choice is ILU-preconditioned GMRES (measured:
-#: benchmarks/README.md; below it SuperLU is faster)
+#: from this many unknowns the automatic choice is ILU-preconditioned GMRES: above the
+#: largest grid measured (ILU-GMRES took 3x SuperLU's time on ktgf cells of 12k and 49k
+#: unknowns, README "Cells with depth")
 KRYLOV_UNKNOWNS = 400_000
 #: relative residual of a GMRES solve
 KRYLOV_RTOL = 1e-10
