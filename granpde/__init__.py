@@ -4,9 +4,15 @@ Layers: :mod:`granpde.closures` -> :mod:`granpde.models` -> :mod:`granpde.scenes
 -> :mod:`granpde.pdes` -> :mod:`granpde.solvers` -> :mod:`granpde.analysis`.
 """
 
-from . import closures, models
-from .scenes import SimpleShear, solve_simple_shear
-from .testing import check_closure
+from pathlib import Path
+
+from . import _numba_cache
+
+_numba_cache.install(Path(__file__).parent, __name__)  # before cached functions exist
+
+from . import closures, models  # noqa: E402
+from .scenes import SimpleShear, solve_simple_shear  # noqa: E402
+from .testing import check_closure  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -37,7 +37,7 @@ class GranularPDEBase(PDEBase):
         def evolution_rate(state_data, t):
             out = np.empty_like(state_data)
             func(np.ascontiguousarray(state_data), out, a.copy(), b.copy(), c.copy(),
-                 np.zeros(0), fns)
+                 np.zeros(0), fns.copy())
             return out
 
         return evolution_rate

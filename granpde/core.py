@@ -1,17 +1,19 @@
 r"""The pointwise physics every kernel shares: one place for each formula.
 
 Compiled (numba, cached on disk) functions of a **model vector** and the
-closure-function slots of :mod:`granpde.closures.runtime`; kernels, the
+closure-function slot addresses ``fns`` of :mod:`granpde.closures.runtime`; kernels, the
 readable numpy twins, the ODE form of the benchmark and the conservation
 checks all call these, so no formula is typed twice.
 
 The model vector (:func:`pack_model`) holds, as run-time data,
 
-``[e, nu_max, code_0 .. code_{R-1}, offset_0 .. offset_R, parameters ...]``
+``[e, nu_max, code_0 .. code_{R-1}, offset_0 .. offset_R, customised, parameters ...]``
 
 with one code per role of :data:`~granpde.closures.runtime.ROLES`
-(:data:`ABSENT` for a role the model does not have) and the parameters of
-role ``k`` at ``parameters[offset_k:offset_{k+1}]``.
+(:data:`ABSENT` for a role the model does not have), the parameters of
+role ``k`` at ``parameters[offset_k:offset_{k+1}]`` and ``customised`` 1 where
+a role has a user's closure (the registered ones then take a path without
+indirect calls).
 
 Contents: the local coefficients of a model at a volume fraction
 (:func:`local`), the frictional viscosity and mu(I) (:func:`frictional_viscosity`,
@@ -31,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from .closures import dispatch
-from .closures.runtime import ROLES
+from .closures.runtime import ROLES, functions
 
 #: pi sqrt(3), the factor of the Johnson-Jackson wall stress and wall heat flux
 JJ_FACTOR = math.pi * math.sqrt(3.0)
@@ -40,8 +42,10 @@ ABSENT = -2
 (RADIAL, PRESSURE, VISCOSITY, CONDUCTIVITY, DISSIPATION, FRICTIONAL_PRESSURE,
  FRICTIONAL_VISCOSITY, MU_I) = range(len(ROLES))
 _R = len(ROLES)
+#: index of the flag "a role has a user's closure" in a model vector
+CUSTOMISED = 3 + 2 * _R
 #: index of the first parameter in a model vector
-HEADER = 3 + 2 * _R
+HEADER = 4 + 2 * _R
 #: codes of the bounded transforms of the steady solver's unknowns
 IDENTITY, LOG, LOGIT = 0, 1, 2
 
@@ -55,7 +59,8 @@ def pack_model(restitution: float, nu_max: float, closures: dict) -> np.ndarray:
         codes[k] = code
         blocks[k] = np.asarray(par, dtype=float)
     offsets = np.concatenate([[0], np.cumsum([b.size for b in blocks])]).astype(float)
-    return np.concatenate([[restitution, nu_max], codes, offsets, *blocks])
+    customised = float(np.any((codes < 0) & (codes != ABSENT)))
+    return np.concatenate([[restitution, nu_max], codes, offsets, [customised], *blocks])
 
 
 @njit(cache=True)
@@ -66,45 +71,70 @@ def closure_parameters(model, role):
     return model[HEADER + lo:HEADER + hi]
 
 
-@njit(cache=True)
-def _coefficient(model, fns, role, nu, e, g0):
-    code = int(model[2 + role])
-    par = closure_parameters(model, role)
-    if code < 0:
-        return fns[2 * role](nu, e, g0, par)
-    if role == PRESSURE:
-        return dispatch.pressure_coefficient(code, nu, e, g0, par)
-    if role == VISCOSITY:
-        return dispatch.viscosity_coefficient(code, nu, e, g0, par)
-    if role == CONDUCTIVITY:
-        return dispatch.conductivity_coefficient(code, nu, e, g0, par)
-    return dispatch.dissipation_coefficient(code, nu, e, g0, par)
+@njit(cache=True, inline="always")
+def _builtin(model, nu, gap):
+    """:func:`local` of a model whose closures are all registered ones."""
+    e, nu_max = model[0], model[1]
+    h, at = HEADER, 2 + _R
+    o0, o1, o2, o3 = int(model[at]), int(model[at + 1]), int(model[at + 2]), int(model[at + 3])
+    o4, o5, o6 = int(model[at + 4]), int(model[at + 5]), int(model[at + 6])
+    g0 = dispatch.radial_g0(int(model[2 + RADIAL]), nu, gap, nu_max, model[h + o0:h + o1])
+    code = int(model[2 + FRICTIONAL_PRESSURE])
+    p_f = 0.0 if code == ABSENT else dispatch.frictional_pressure(code, nu, gap,
+                                                                 model[h + o5:h + o6])
+    return (g0,
+            dispatch.pressure_coefficient(int(model[2 + PRESSURE]), nu, e, g0,
+                                          model[h + o1:h + o2]),
+            dispatch.viscosity_coefficient(int(model[2 + VISCOSITY]), nu, e, g0,
+                                           model[h + o2:h + o3]),
+            dispatch.conductivity_coefficient(int(model[2 + CONDUCTIVITY]), nu, e, g0,
+                                              model[h + o3:h + o4]),
+            dispatch.dissipation_coefficient(int(model[2 + DISSIPATION]), nu, e, g0,
+                                             model[h + o4:h + o5]),
+            p_f)
 
 
 @njit(cache=True)
+def _with_custom(model, fns, nu, gap):
+    """:func:`local` of a model with a user's closure: its compiled function is called
+    where the role's code is CUSTOM, the registered ones are dispatched."""
+    e, nu_max = model[0], model[1]
+    f = functions(fns)
+    out = np.empty(6)
+    for k in (RADIAL, PRESSURE, VISCOSITY, CONDUCTIVITY, DISSIPATION, FRICTIONAL_PRESSURE):
+        code = int(model[2 + k])
+        par = closure_parameters(model, k)
+        g0 = out[0]
+        if code == ABSENT:
+            value = 0.0
+        elif code < 0:
+            value = (f[2 * k](nu, gap, nu_max, par) if k == RADIAL else
+                     f[2 * k](nu, gap, 0.0, par) if k == FRICTIONAL_PRESSURE else
+                     f[2 * k](nu, e, g0, par))
+        elif k == RADIAL:
+            value = dispatch.radial_g0(code, nu, gap, nu_max, par)
+        elif k == PRESSURE:
+            value = dispatch.pressure_coefficient(code, nu, e, g0, par)
+        elif k == VISCOSITY:
+            value = dispatch.viscosity_coefficient(code, nu, e, g0, par)
+        elif k == CONDUCTIVITY:
+            value = dispatch.conductivity_coefficient(code, nu, e, g0, par)
+        elif k == DISSIPATION:
+            value = dispatch.dissipation_coefficient(code, nu, e, g0, par)
+        else:
+            value = dispatch.frictional_pressure(code, nu, gap, par)
+        out[k] = value
+    return out[0], out[1], out[2], out[3], out[4], out[5]
+
+
+@njit(cache=True, inline="always")
 def local(model, fns, nu, gap):
     """``(g0, F_p, F_mu, F_kappa, F_gamma, p_f)`` at volume fraction ``nu`` with packing
     gap ``nu_max - nu`` (given to full precision): p = rho T F_p + p_f, mu = rho d sqrt(T)
     F_mu, kappa = rho d sqrt(T) F_kappa, gamma = rho T^1.5 F_gamma / d."""
-    e, nu_max = model[0], model[1]
-    code = int(model[2 + RADIAL])
-    par = closure_parameters(model, RADIAL)
-    if code < 0:
-        g0 = fns[2 * RADIAL](nu, gap, nu_max, par)
-    else:
-        g0 = dispatch.radial_g0(code, nu, gap, nu_max, par)
-    code = int(model[2 + FRICTIONAL_PRESSURE])
-    par = closure_parameters(model, FRICTIONAL_PRESSURE)
-    if code == ABSENT:
-        p_f = 0.0
-    elif code < 0:
-        p_f = fns[2 * FRICTIONAL_PRESSURE](nu, gap, 0.0, par)
-    else:
-        p_f = dispatch.frictional_pressure(code, nu, gap, par)
-    return (g0, _coefficient(model, fns, PRESSURE, nu, e, g0),
-            _coefficient(model, fns, VISCOSITY, nu, e, g0),
-            _coefficient(model, fns, CONDUCTIVITY, nu, e, g0),
-            _coefficient(model, fns, DISSIPATION, nu, e, g0), p_f)
+    if model[CUSTOMISED] != 0.0:
+        return _with_custom(model, fns, nu, gap)
+    return _builtin(model, nu, gap)
 
 
 @njit(cache=True)
@@ -123,7 +153,8 @@ def frictional_viscosity(model, fns, p_f, rate):
     par = closure_parameters(model, FRICTIONAL_VISCOSITY)
     k = 2 * FRICTIONAL_VISCOSITY
     if code < 0:
-        return fns[k](p_f, rate, 0.0, par), fns[k + 1](p_f, rate, 0.0, par)
+        f = functions(fns)
+        return f[k](p_f, rate, 0.0, par), f[k + 1](p_f, rate, 0.0, par)
     return (dispatch.frictional_viscosity(code, p_f, rate, par),
             dispatch.frictional_viscosity_slope(code, p_f, rate, par))
 
@@ -135,7 +166,8 @@ def mu_of_inertial(model, fns, inertial):
     par = closure_parameters(model, MU_I)
     k = 2 * MU_I
     if code < 0:
-        return fns[k](inertial, 0.0, 0.0, par), fns[k + 1](inertial, 0.0, 0.0, par)
+        f = functions(fns)
+        return f[k](inertial, 0.0, 0.0, par), f[k + 1](inertial, 0.0, 0.0, par)
     return (dispatch.mu_of_inertial(code, inertial, par),
             dispatch.mu_of_inertial_slope(code, inertial, par))
 

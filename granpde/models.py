@@ -24,7 +24,7 @@ from numba import njit
 
 from ._checks import check_positive, check_range, check_scalar
 from .closures import REGISTRIES, Closure, custom_closure
-from .closures.runtime import slot_functions
+from .closures.runtime import slot_addresses
 from .core import local, pack_model
 
 FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
@@ -106,11 +106,11 @@ class Model:
     def runtime(self) -> tuple[np.ndarray, tuple]:
         """What kernels receive of this model: its vector of codes and parameters
         (:func:`granpde.core.pack_model`) and the closure-function slots
-        (:func:`granpde.closures.runtime.slot_functions`, compiled adapters of the
+        (:func:`granpde.closures.runtime.slot_addresses`, compiled adapters of the
         user's own closures). Compiled code never depends on either."""
         closures = {role: (c.closure.code, c.par) for role, c in self.choices.items()}
         vector = pack_model(self.restitution, self.nu_max, closures)
-        return vector, slot_functions({role: c.closure for role, c in self.choices.items()})
+        return vector, slot_addresses({role: c.closure for role, c in self.choices.items()})
 
     def coefficients(self, nu) -> dict[str, np.ndarray]:
         """Dimensionless coefficients and p_f at volume fractions ``nu`` (validated)."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import inspect
 from collections.abc import Callable
+from functools import lru_cache
 
 from numba import njit
 from numba.core.registry import CPUDispatcher
@@ -46,10 +47,14 @@ def _check_arity(family: str, func: Callable, *, derivative: bool = False) -> No
         raise ValueError(msg) from None
 
 
+@lru_cache(maxsize=256)
 def _compiled(func: Callable) -> Callable:
+    """``func`` compiled by numba, once per process (a model rebuilt with other numbers
+    reuses it)."""
     return func if isinstance(func, CPUDispatcher) else njit(func)
 
 
+@lru_cache(maxsize=256)
 def _fd_derivative(family: str, func: Callable) -> Callable:
     """Central finite-difference derivative in the family's main variable."""
     if family == "radial":

@@ -18,7 +18,7 @@ from numba import njit
 from . import conductivity, dissipation, divergence, friction, mu_i, pressure, radial, viscosity
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def radial_g0(code, nu, gap, nu_max, par):
     """g0 (the packing gap ``nu_max - nu`` given to full precision)."""
     if code == 0:
@@ -36,7 +36,7 @@ def radial_g0(code, nu, gap, nu_max, par):
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def pressure_coefficient(code, nu, e, g0, par):
     if code == 0:
         return pressure.lun(nu, e, g0, par)
@@ -45,7 +45,7 @@ def pressure_coefficient(code, nu, e, g0, par):
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def viscosity_coefficient(code, nu, e, g0, par):
     if code == 0:
         return viscosity.gidaspow(nu, e, g0, par)
@@ -62,7 +62,7 @@ def viscosity_coefficient(code, nu, e, g0, par):
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def conductivity_coefficient(code, nu, e, g0, par):
     if code == 0:
         return conductivity.gidaspow(nu, e, g0, par)
@@ -71,14 +71,14 @@ def conductivity_coefficient(code, nu, e, g0, par):
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def dissipation_coefficient(code, nu, e, g0, par):
     if code == 0:
         return dissipation.lun(nu, e, g0, par)
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def frictional_pressure(code, nu, gap, par):
     """p_f [Pa] (the packing gap given to full precision)."""
     if code == 0:
@@ -90,7 +90,7 @@ def frictional_pressure(code, nu, gap, par):
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def frictional_viscosity(code, p_f, rate, par):
     """mu_f [Pa s]; code < 0 of a model without friction: 0."""
     if code == 0:
@@ -98,7 +98,7 @@ def frictional_viscosity(code, p_f, rate, par):
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def frictional_viscosity_slope(code, p_f, rate, par):
     """d mu_f / d shear rate."""
     if code == 0:
@@ -106,14 +106,14 @@ def frictional_viscosity_slope(code, p_f, rate, par):
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mu_of_inertial(code, inertial, par):
     if code == 0:
         return mu_i.jop_forterre_pouliquen(inertial, par)
     return math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mu_of_inertial_slope(code, inertial, par):
     if code == 0:
         return mu_i.jop_forterre_pouliquen_prime(inertial, par)

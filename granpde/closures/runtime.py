@@ -3,12 +3,14 @@
 A model's closures are passed to kernels as data: their stable codes and
 parameters (packed by :mod:`granpde.core`) and, for a user's own closures
 (code :data:`~granpde.closures._registry.CUSTOM`), compiled functions of one
-fixed signature :data:`SIGNATURE` ``f(a, b, c, par) -> float`` in a tuple of
+fixed signature :data:`SIGNATURE` ``f(a, b, c, par) -> float`` in
 :data:`SLOTS` slots, two per role of :data:`ROLES` (the function and its
-derivative). Kernels take that tuple as an argument of type :data:`FUNCTIONS`,
-so they compile once per installation whatever closures they are given; a
-user's closure costs one small compilation per process (its adapter to the
-signature) and an indirect call per evaluation.
+derivative). The slots travel as an array of machine addresses (cheap to pass
+from Python: numba would otherwise inspect every function object on every call)
+and become a tuple of type :data:`FUNCTIONS` inside compiled code
+(:func:`functions`), so kernels compile once per installation whatever closures
+they are given; a user's closure costs one small compilation per process (its
+adapter to the signature) and an indirect call per evaluation.
 
 The adapters map each family's signature onto ``(a, b, c, par)``:
 
@@ -26,8 +28,12 @@ import math
 import warnings
 from functools import lru_cache
 
+import numpy as np
+from llvmlite import ir
 from numba import cfunc, types
+from numba.core import cgutils
 from numba.core.errors import NumbaExperimentalFeatureWarning
+from numba.extending import intrinsic, overload
 
 from ._registry import CUSTOM, Closure
 
@@ -36,35 +42,109 @@ ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation",
          "frictional_pressure", "frictional_viscosity", "mu_i")
 SLOTS = 2 * len(ROLES)
 SIGNATURE = types.float64(types.float64, types.float64, types.float64, types.float64[::1])
-#: the type of the tuple of closure functions every kernel takes
+#: the tuple of closure functions inside compiled code
 FUNCTIONS = types.UniTuple(types.FunctionType(SIGNATURE), SLOTS)
+#: how the slots reach compiled code: their addresses
+ADDRESSES = types.int64[::1]
 _COEFFICIENTS = ("pressure", "viscosity", "conductivity", "dissipation")
 # first-class functions are what lets kernels compile once; numba flags them on every use
 warnings.filterwarnings("ignore", "First-class function type feature is experimental",
                         NumbaExperimentalFeatureWarning)
 
 
-@cfunc(SIGNATURE, cache=True)
+class CompiledOnUse:
+    """A module-level function compiled as a cfunc of ``signature`` (or loaded from
+    numba's disk cache) when first asked for: a process loads only the kernels it uses."""
+
+    def __init__(self, signature, py_func):
+        self.signature, self.py_func = signature, py_func
+        self._cfunc = None
+
+    def get(self):
+        if self._cfunc is None:
+            self._cfunc = cfunc(self.signature, cache=True)(self.py_func)
+        return self._cfunc
+
+
+def compiled_on_use(signature):
+    """Decorator: :class:`CompiledOnUse` of ``signature``."""
+    return lambda py_func: CompiledOnUse(signature, py_func)
+
+
+@compiled_on_use(SIGNATURE)
 def unused(a, b, c, par):
     """The function of an empty slot (a built-in closure: kernels dispatch on its code)."""
     return math.nan
 
 
-#: the slots of a model whose closures are all registered ones
-NO_FUNCTIONS = (unused,) * SLOTS
+def no_functions() -> np.ndarray:
+    """The slot addresses of a model whose closures are all registered ones."""
+    return np.full(SLOTS, unused.get().address, dtype=np.int64)
 
 
-def slot_functions(closures: dict[str, Closure]) -> tuple:
-    """The slot tuple for ``closures`` (role -> closure): adapters for the user's own ones."""
-    slots = list(NO_FUNCTIONS)
+def slot_addresses(closures: dict[str, Closure]) -> np.ndarray:
+    """The slot addresses for ``closures`` (role -> closure): adapters for the user's own
+    ones (the compiled adapters are kept alive by a bounded cache)."""
+    slots = no_functions()
     for role, closure in closures.items():
         if closure.code != CUSTOM:
             continue
         k = ROLES.index(role)
-        slots[2 * k] = _adapter(role, closure.func, derivative=False)
+        slots[2 * k] = _adapter(role, closure.func, derivative=False).address
         if role not in _COEFFICIENTS:
-            slots[2 * k + 1] = _adapter(role, closure.deriv, derivative=True)
-    return tuple(slots)
+            slots[2 * k + 1] = _adapter(role, closure.deriv, derivative=True).address
+    return slots
+
+
+def functions(slots):
+    """The closure-function tuple (:data:`FUNCTIONS`) of ``slots``: an address array
+    (as passed from Python) or already a tuple (compiled code only)."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(functions, jit_options={"cache": True})
+def _functions(slots):
+    if isinstance(slots, types.UniTuple):
+        return lambda slots: slots
+    if isinstance(slots, types.Array):
+        return lambda slots: _from_addresses(slots)
+    return None
+
+
+def _first_class(builder, context, kind, address):
+    """A first-class function value of type ``kind`` calling the C function at
+    ``address`` (a cfunc's ``.address``, as numba's own unboxing of a cfunc does)."""
+    func = cgutils.create_struct_proxy(kind)(context, builder)
+    func.c_addr = builder.inttoptr(address, context.get_value_type(types.voidptr))
+    return func._getvalue()
+
+
+@intrinsic
+def _from_addresses(typingctx, addresses):
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        out = cgutils.get_null_value(context.get_value_type(FUNCTIONS))
+        for k in range(SLOTS):
+            address = builder.load(builder.gep(ary.data, [ir.Constant(ir.IntType(64), k)]))
+            out = builder.insert_value(
+                out, _first_class(builder, context, FUNCTIONS.dtype, address), k)
+        return out
+
+    return FUNCTIONS(addresses), codegen
+
+
+def function_at(kind: types.FunctionType):
+    """An intrinsic ``f(address) -> kind``: the function of type ``kind`` at a machine
+    address (so compiled loops take kernels as integers, cheap to pass from Python)."""
+
+    @intrinsic
+    def at(typingctx, address):
+        def codegen(context, builder, signature, args):
+            return _first_class(builder, context, kind, args[0])
+
+        return kind(address), codegen
+
+    return at
 
 
 @lru_cache(maxsize=256)
@@ -80,7 +160,7 @@ def _adapter(role: str, func, *, derivative: bool):
         def adapted(a, b, c, par):
             return func(a, b, c, par)
 
-    elif role == "frictional_pressure":
+    elif role in ("frictional_pressure", "mu_i"):
 
         def adapted(a, b, c, par):
             return func(a, par)
@@ -89,11 +169,6 @@ def _adapter(role: str, func, *, derivative: bool):
 
         def adapted(a, b, c, par):
             return func(a, b, par)
-
-    elif role == "mu_i":
-
-        def adapted(a, b, c, par):
-            return func(a, par)
 
     else:
         msg = f"no kernel slot for closures of role {role!r}; roles: {', '.join(ROLES)}"

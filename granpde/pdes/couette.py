@@ -43,12 +43,12 @@ class CouettePDE(GranularPDEBase):
         return Kernel(self.scene)
 
     def rate_kernel(self):
-        return second.rates, self.kernel.args, self.kernel.fns
+        return second.rates.get(), self.kernel.args, self.kernel.fns
 
     def high_order_kernel(self, order: int = 4):
         """``(rates, args, fns)`` of the steady residual of ``order`` (4 or 6,
         :mod:`.couette_high_order`)."""
-        return high.rates, self._high_args(order), self.kernel.fns
+        return high.rates.get(), self._high_args(order), self.kernel.fns
 
     def _high_args(self, order: int) -> tuple:
         if order not in self._high:

@@ -41,18 +41,19 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from .. import core
+from ..closures.runtime import compiled_on_use
 from ..scenes.couette import Couette
 from .couette_kernel import (
     MODEL,
+    cells_hold,
+    fill_rows,
     geometry,
     memo_size,
     memo_table,
     packing_gaps,
-    seal_memo,
-    store_coefficients,
 )
 from .spec import RATES
 
@@ -289,16 +290,15 @@ def arguments(scene: Couette, order: int, par: np.ndarray) -> tuple:
 def coefficient_tables(nu, gap, par, memo, st, fns):
     """:func:`granpde.core.local` at the cells (rows 0..n-1), faces 0..n (rows n..2n) and
     Gauss points (rows 2n+1 + s i + g), interpolated and extrapolated in logit nu: (nu,
-    gap, g0, F_p, F_mu, F_kappa, F_gamma, p_f), kept in ``memo`` and reused while the
-    parameters and the cells' nu and gaps are unchanged (the finite-difference columns
-    of u and T)."""
+    gap, g0, F_p, F_mu, F_kappa, F_gamma, p_f), each row kept in ``memo`` while its nu and
+    gap are unchanged (:func:`.couette_kernel.fill_rows`)."""
     s, ex, v_near, _, v_face, _, _, _, gv, _, gv_near, _ = st
     n = nu.size
     model = par[MODEL:]
     nu_max = model[1]
     rows = 2 * n + 1 + s * n
-    memo, tab, holds = memo_table(memo, par, nu, gap, rows)
-    if holds:
+    tab, valid = memo_table(memo, par, rows)
+    if cells_hold(tab, valid, nu, gap):
         return tab
     z = np.empty(n + 2)  # logit nu on the extended points
     for i in range(n):
@@ -309,16 +309,15 @@ def coefficient_tables(nu, gap, par, memo, st, fns):
     zf[0], zf[n] = z[0], z[n + 1]
     zg = np.empty((n, s))
     gauss_values(z, gv_near, gv, False, zg)
-    for row in range(rows):
-        if row < n:
-            a, b = nu[row], gap[row]
-        elif row <= 2 * n:
-            a, b = core.logistic(zf[row - n], nu_max)
-        else:
-            i, g = divmod(row - 2 * n - 1, s)
-            a, b = core.logistic(zg[i, g], nu_max)
-        store_coefficients(tab, row, a, b, core.local(model, fns, a, b))
-    seal_memo(memo, par)
+    nus, gaps = np.empty(rows), np.empty(rows)
+    nus[:n], gaps[:n] = nu, gap
+    for k in range(n + 1):
+        nus[n + k], gaps[n + k] = core.logistic(zf[k], nu_max)
+    for i in range(n):
+        for g in range(s):
+            nus[2 * n + 1 + s * i + g], gaps[2 * n + 1 + s * i + g] = core.logistic(zg[i, g],
+                                                                                  nu_max)
+    fill_rows(tab, valid, nus, gaps, model, fns)
     return tab
 
 
@@ -451,7 +450,7 @@ def _rates(data, out, r_c, b, par, memo, fns):
         out[2, i] = -(faces[3, i + 1] - faces[3, i]) / (r_c[i] * h)
 
 
-@cfunc(RATES, cache=True)
+@compiled_on_use(RATES)
 def rates(data, out, r_c, b, par, memo, fns):
     """The steady residual of the order in ``b`` (a :data:`~granpde.pdes.spec.RATES`
     function; NaN where a closure fails)."""

@@ -37,9 +37,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from .. import core
+from ..closures.runtime import compiled_on_use
 from ..scenes.couette import Couette
 from .spec import BLOCK, RATES
 
@@ -97,63 +98,74 @@ def packing_gaps(data, nu_max):
 
 
 @njit(cache=True)
-def memo_table(memo, par, nu, gap, rows):
-    """The memo's table of ``rows`` rows and whether it holds (it was filled for these
-    parameters and these cells' nu and gap: the finite-difference columns of u and T);
+def memo_table(memo, par, rows):
+    """The memo's table of ``rows`` rows of (nu, gap, the six coefficients of
+    :func:`granpde.core.local`) and whether its rows were filled for these parameters;
     a memo of the wrong size is replaced by a fresh one (not kept)."""
     size = 1 + par.size + ROW * rows
     if memo.size != size:
         memo = np.zeros(size)
     tab = memo[1 + par.size:].reshape((rows, ROW))
-    if memo[0] != 1.0:
-        return memo, tab, False
-    for k in range(par.size):
-        if memo[1 + k] != par[k]:
-            return memo, tab, False
-    for i in range(nu.size):
+    valid = memo[0] == 1.0
+    if valid:
+        for k in range(par.size):
+            if memo[1 + k] != par[k]:
+                valid = False
+                break
+    if not valid:
+        memo[1:1 + par.size] = par
+        memo[0] = 1.0
+    return tab, valid
+
+
+@njit(cache=True)
+def cells_hold(tab, valid, nu, gap):
+    """Whether the first rows of a valid table hold these cells' nu and gap already (then
+    every row derived from them holds too)."""
+    if not valid:
+        return False
+    for i in range(nu.size):  # noqa: SIM110 (a loop numba compiles, no generator)
         if tab[i, 0] != nu[i] or tab[i, 1] != gap[i]:
-            return memo, tab, False
-    return memo, tab, True
+            return False
+    return True
 
 
 @njit(cache=True)
-def seal_memo(memo, par):
-    """Mark a memo as filled for ``par``."""
-    memo[1:1 + par.size] = par
-    memo[0] = 1.0
-
-
-@njit(cache=True)
-def store_coefficients(tab, row, nu, gap, c):
-    """Row ``row`` of a coefficient table: nu, gap and the six coefficients ``c``."""
-    tab[row, 0], tab[row, 1] = nu, gap
-    for j in range(6):
-        tab[row, 2 + j] = c[j]
+def fill_rows(tab, valid, nus, gaps, model, fns):
+    """Rows of a coefficient table at (nus[row], gaps[row]); a row that holds these
+    already is kept (the finite-difference columns of u and T, and the cells a column
+    of nu leaves alone)."""
+    for row in range(nus.size):
+        nu, gap = nus[row], gaps[row]
+        if valid and tab[row, 0] == nu and tab[row, 1] == gap:
+            continue
+        c = core.local(model, fns, nu, gap)
+        tab[row, 0], tab[row, 1] = nu, gap
+        tab[row, 2], tab[row, 3], tab[row, 4] = c[0], c[1], c[2]
+        tab[row, 5], tab[row, 6], tab[row, 7] = c[3], c[4], c[5]
 
 
 @njit(cache=True)
 def coefficient_tables(nu, gap, par, memo, fns):
-    """:func:`granpde.core.local` at the cells (rows 0..n-1), the inner faces (rows
-    n + k, k = 1..n-1) and the walls (rows 2n, 2n+1; wall nu and gap extrapolated)."""
+    """:func:`granpde.core.local` at the cells (rows 0..n-1), the faces (rows n + k; the
+    inner ones, k = 1..n-1, at the mean of their cells) and the walls (rows 2n, 2n+1;
+    wall nu and gap extrapolated)."""
     n = nu.size
     model = par[MODEL:]
     nu_max = model[1]
-    memo, tab, holds = memo_table(memo, par, nu, gap, 2 * n + 2)
-    if holds:
+    tab, valid = memo_table(memo, par, 2 * n + 2)
+    if cells_hold(tab, valid, nu, gap):
         return tab
-    for row in range(2 * n + 2):
-        if row < n:
-            a, b = nu[row], gap[row]
-        elif row < 2 * n:
-            k = row - n
-            if k == 0:
-                continue
-            a, b = 0.5 * (nu[k - 1] + nu[k]), 0.5 * (gap[k - 1] + gap[k])
-        else:
-            i0, i1 = (0, 1) if row == 2 * n else (n - 1, n - 2)
-            a, b = core.logit_extrapolate(nu[i0], gap[i0], nu[i1], gap[i1], nu_max)
-        store_coefficients(tab, row, a, b, core.local(model, fns, a, b))
-    seal_memo(memo, par)
+    nus, gaps = np.empty(2 * n + 2), np.empty(2 * n + 2)
+    nus[:n], gaps[:n] = nu, gap
+    nus[n], gaps[n] = nu[0], gap[0]  # unused row (face 0 is the inner wall)
+    for k in range(1, n):
+        nus[n + k], gaps[n + k] = 0.5 * (nu[k - 1] + nu[k]), 0.5 * (gap[k - 1] + gap[k])
+    for side in range(2):
+        i0, i1 = (0, 1) if side == 0 else (n - 1, n - 2)
+        nus[2 * n + side], gaps[2 * n + side] = core.logit_extrapolate(
+            nu[i0], gap[i0], nu[i1], gap[i1], nu_max)
+    fill_rows(tab, valid, nus, gaps, model, fns)
     return tab
 
 
@@ -179,6 +191,7 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
     n = u.size
     G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
     tab = coefficient_tables(nu, gap, par, memo, fns)
+    friction = core.has_friction(model)
     p = np.empty(n)
     dissipation = np.empty(n)
     for i in range(n):
@@ -190,7 +203,7 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
         tf = 0.5 * (T[k - 1] + T[k])
         rate = r_f[k] * (u[k] / r_c[k] - u[k - 1] / r_c[k - 1]) / h
         mu = rho * d * math.sqrt(tf) * c[2]
-        tau_f = core.frictional_viscosity(model, fns, c[5], rate)[0] * rate
+        tau_f = core.frictional_viscosity(model, fns, c[5], rate)[0] * rate if friction else 0.0
         G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
         W[k] = mu * rate * rate
         fw[k] = tau_f * rate
@@ -258,7 +271,7 @@ def _rates(data, out, r_c, r_f, par, memo, fns):
         out[2, i] = -(faces[3, i + 1] - faces[3, i]) / (r_c[i] * h)
 
 
-@cfunc(RATES, cache=True)
+@compiled_on_use(RATES)
 def rates(data, out, r_c, r_f, par, memo, fns):
     """The PDE's right-hand side (a :data:`~granpde.solvers._compiled.RATES` function;
     NaN rates where a closure fails)."""
@@ -318,7 +331,7 @@ def _momentum_jacobian(data, lower, diag, upper, r_c, r_f, par, memo, fns):
         upper[i] = dg_hi[i + 1] / den
 
 
-@cfunc(BLOCK, cache=True)
+@compiled_on_use(BLOCK)
 def momentum_jacobian(data, lower, diag, upper, r_c, r_f, par, memo, fns):
     """The exact tridiagonal derivative of the rate of u with respect to u (the steady
     solver's exact block for the steep regularised friction)."""

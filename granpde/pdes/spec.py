@@ -5,8 +5,9 @@ of one fixed signature, :data:`RATES`
 ``rates(data, out, a, b, c, w, fns)``: the fields ``data`` (rows, C-contiguous;
 a 2-D grid's cells flattened in C order) into ``out``, four 1-D arrays the
 kernel defines (parameters, and work space it may keep between calls) and the
-closure-function slots ``fns`` (:data:`granpde.closures.runtime.FUNCTIONS`).
-So the solver loops compile once, whatever the PDE.
+addresses of the closure-function slots ``fns`` (:mod:`granpde.closures.runtime`).
+The solver loops receive the function's address (``cfunc.address``) and compile
+once, whatever the PDE.
 """
 
 from __future__ import annotations
@@ -16,13 +17,16 @@ from dataclasses import dataclass
 import numpy as np
 from numba import types
 
-from ..closures.runtime import FUNCTIONS
+from ..closures.runtime import ADDRESSES, function_at
 
 _A1, _A2 = types.float64[::1], types.float64[:, ::1]
 #: ``rates(data, out, a, b, c, w, fns)``
-RATES = types.void(_A2, _A2, _A1, _A1, _A1, _A1, FUNCTIONS)
+RATES = types.void(_A2, _A2, _A1, _A1, _A1, _A1, ADDRESSES)
 #: ``block(data, lower, diag, upper, a, b, c, w, fns)``: an exact tridiagonal derivative
-BLOCK = types.void(_A2, _A1, _A1, _A1, _A1, _A1, _A1, _A1, FUNCTIONS)
+BLOCK = types.void(_A2, _A1, _A1, _A1, _A1, _A1, _A1, _A1, ADDRESSES)
+#: compiled code's view of a RATES or BLOCK function at a machine address
+rates_at = function_at(types.FunctionType(RATES))
+block_at = function_at(types.FunctionType(BLOCK))
 
 TRANSFORMS = ("identity", "log", "logit")
 

@@ -15,8 +15,9 @@ import math
 import numpy as np
 from numba import cfunc, njit
 
+from ..closures.runtime import compiled_on_use
 from ..core import IDENTITY, LOG, LOGIT, to_x
-from ..pdes.spec import BLOCK, RATES
+from ..pdes.spec import BLOCK, RATES, block_at, rates_at
 
 __all__ = ["IDENTITY", "LOG", "LOGIT", "banded_jacobian", "constraint_row", "no_block",
            "residual", "rhs_cfunc"]
@@ -51,7 +52,7 @@ def rhs_cfunc(rhs, scalar: bool):
     return _CFUNCS[key]
 
 
-@cfunc(BLOCK, cache=True)
+@compiled_on_use(BLOCK)
 def no_block(data, lower, diag, upper, a, b, c, w, fns):
     """Placeholder when a PDE has no exact block."""
 
@@ -149,6 +150,24 @@ def banded_jacobian(rates, block, a, b, c, w, fns, y, r0, kinds, scale, upper, t
                 ab[bw - nf, row] = up[i - 1] * tscale / d[i - 1] * d[i]
             if i < nc - 1:
                 ab[bw + nf, row] = lower[i + 1] * tscale / d[i + 1] * d[i]
+
+
+@njit(cache=True)
+def residual_at(rates_address, a, b, c, w, fns, y, kinds, scale, upper, tscale, cfield,
+                weights, target, res, scaled, x, dxdy, rate):
+    """:func:`residual` of the rate function at ``rates_address`` (called from Python)."""
+    residual(rates_at(rates_address), a, b, c, w, fns, y, kinds, scale, upper, tscale, cfield,
+             weights, target, res, scaled, x, dxdy, rate)
+
+
+@njit(cache=True)
+def banded_jacobian_at(rates_address, block_address, a, b, c, w, fns, y, r0, kinds, scale,
+                       upper, tscale, cfield, weights, target, stencil, reach, order,
+                       complements, exact_field, central, ab):
+    """:func:`banded_jacobian` of the functions at these addresses (called from Python)."""
+    banded_jacobian(rates_at(rates_address), block_at(block_address), a, b, c, w, fns, y, r0,
+                    kinds, scale, upper, tscale, cfield, weights, target, stencil, reach, order,
+                    complements, exact_field, central, ab)
 
 
 @njit(cache=True)

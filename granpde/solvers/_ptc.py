@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..pdes.spec import block_at, rates_at
 from . import banded
 from ._compiled import banded_jacobian, constraint_row, residual
 
@@ -44,14 +45,16 @@ def _deinterleave(v, order, out):
 
 
 @njit(cache=True)
-def ptc(rates, block, a, b, c, w, fns, y, kinds, scale, upper, tscale, cfield, weights, target,
-        stencil, reach, order, complements, exact_field, tol, floor_tol, max_iter, dtau, max_step,
-        history):
-    """Steady state of R(y) = 0 from ``y`` (updated in place).
+def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, tscale,
+        cfield, weights, target, stencil, reach, order, complements, exact_field, tol, floor_tol,
+        max_iter, dtau, max_step, history):
+    """Steady state of R(y) = 0 from ``y`` (updated in place), for the rate and exact-block
+    functions at these addresses.
 
     Returns ``(status, iterations, jacobians, residual norm)``; ``history``
     receives the norm at the start and after each step.
     """
+    rates, block = rates_at(rates_address), block_at(block_address)
     nf, nc = y.shape
     n = nf * nc
     bw = nf * (reach + 1) - 1

@@ -22,7 +22,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..closures.runtime import NO_FUNCTIONS
+from ..closures.runtime import CompiledOnUse, no_functions
 from ..pdes.spec import SteadySpec
 from . import _compiled, _ptc
 from .transforms import Transforms
@@ -80,6 +80,23 @@ TOL = 1e-8
 ORDERS = (2, 4, 6)
 
 
+_LOADED: set[tuple] = set()
+
+
+def load(dispatcher, args) -> None:
+    """Compile, or load from numba's disk cache, ``dispatcher``'s machine code for these
+    arguments now (a no-op once loaded; the check costs microseconds, numba's typing of
+    the arguments a millisecond)."""
+    key = (dispatcher, *((type(a), a.dtype, a.ndim, a.flags.c_contiguous, a.flags.writeable)
+                         if isinstance(a, np.ndarray) else type(a) for a in args))
+    if key not in _LOADED:
+        sig = tuple(dispatcher.typeof_pyval(a) for a in args)
+        if sig not in dispatcher.overloads:
+            dispatcher.compile(sig)
+        if len(_LOADED) < 64:
+            _LOADED.add(key)
+
+
 def _kernels(pde, state, order: int) -> tuple:
     """``(rates, args, fns)``: the compiled rate function (:data:`~granpde.pdes.spec.RATES`),
     its four array arguments and the closure-function slots, for a granpde PDE or any
@@ -90,7 +107,7 @@ def _kernels(pde, state, order: int) -> tuple:
         return pde.rate_kernel()
     rhs = pde.make_pde_rhs(state, backend="numba")
     empty = np.zeros(1)
-    return _compiled.rhs_cfunc(rhs, state.data.ndim == 1), (empty,) * 4, NO_FUNCTIONS
+    return _compiled.rhs_cfunc(rhs, state.data.ndim == 1), (empty,) * 4, no_functions()
 
 
 _KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compiled.LOGIT}
@@ -131,9 +148,10 @@ class SteadyProblem:
         self.labels = [f.name for f in self.spec.fields]
         self.transforms = Transforms(self.spec)
         self.rates, self.args, self.fns = _kernels(pde, state, order)
-        self.exact_field, self.block = -1, _compiled.no_block
+        self.exact_field, self.block = -1, _compiled.no_block.get()
         if self.spec.exact_block is not None:
-            self.exact_field, self.block = self.spec.exact_block
+            self.exact_field, block = self.spec.exact_block
+            self.block = block.get() if isinstance(block, CompiledOnUse) else block
         self.template = state
         if state is None:
             self.shape = (len(self.spec.fields), grid.shape[0])
@@ -164,9 +182,9 @@ class SteadyProblem:
         """R in state order; with a constraint, its row replaces the field's last cell
         (NaN where the kernel failed, e.g. a value rounded onto a pole)."""
         res = np.empty(self.shape)
-        _compiled.residual(self.rates, *self.args, self.fns, np.ascontiguousarray(y),
-                           *self._common(),
-                           res, self.scaled, *self._work)
+        _compiled.residual_at(self.rates.address, *self.args, self.fns,
+                              np.ascontiguousarray(y), *self._common(), res, self.scaled,
+                              *self._work)
         return res
 
     def interleave(self, a: np.ndarray) -> np.ndarray:
@@ -181,22 +199,27 @@ class SteadyProblem:
         """dR/dy in band storage (interleaved, permuted unknowns), by forward or central
         differences."""
         ab = np.empty((2 * self.bw + 1, y.size))
-        _compiled.banded_jacobian(self.rates, self.block, *self.args, self.fns,
-                                  np.ascontiguousarray(y),
-                                  r0, *self._common(), self.spec.stencil, self.reach,
-                                  self.order_array,
-                                  self.complements, self.exact_field, central, ab)
+        _compiled.banded_jacobian_at(self.rates.address, self.block.address, *self.args,
+                                     self.fns, np.ascontiguousarray(y), r0, *self._common(),
+                                     self.spec.stencil, self.reach, self.order_array,
+                                     self.complements, self.exact_field, central, ab)
         return ab
 
     def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step):
         """Run the compiled loop from ``y`` (updated in place): ``(status, iterations,
-        jacobians, residual, history)``."""
+        jacobians, residual, history, seconds)``; the seconds are the loop's own (not the
+        loading of its machine code, once per process, from numba's disk cache)."""
         history = np.full(max_iter + 1, np.nan)
-        status, iterations, jacobians, norm = _ptc.ptc(
-            self.rates, self.block, *self.args, self.fns, y, *self._common(), self.spec.stencil,
-            self.reach, self.order_array, self.complements, self.exact_field, tol, floor_tol,
-            max_iter, dtau, max_step, history)
-        return status, iterations, jacobians, norm, [float(v) for v in history[:iterations + 1]]
+        args = (self.rates.address, self.block.address, *self.args, self.fns, y,
+                *self._common(),
+                self.spec.stencil, self.reach, self.order_array, self.complements,
+                self.exact_field, tol, floor_tol, max_iter, dtau, max_step, history)
+        load(_ptc.ptc, args)
+        start = time.perf_counter()
+        status, iterations, jacobians, norm = _ptc.ptc(*args)
+        seconds = time.perf_counter() - start
+        return (status, iterations, jacobians, norm,
+                [float(v) for v in history[:iterations + 1]], seconds)
 
     def worst(self) -> tuple[str, int]:
         """Field and cell of the largest scaled residual of the last evaluation."""
@@ -267,10 +290,8 @@ def solve_steady(
             msg = "unknowns must be finite"
             raise ValueError(msg)
     y = np.ascontiguousarray(y)
-    start = time.perf_counter()
-    status, iterations, jacobians, norm, history = prob.solve(
+    status, iterations, jacobians, norm, history, seconds = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step)
-    seconds = time.perf_counter() - start
     if status in (_ptc.CONVERGED, _ptc.STALLED):
         return SteadyResult(None, norm, iterations, seconds, history, jacobians,
                             status == _ptc.STALLED, y, prob)
