@@ -61,8 +61,9 @@ def test_package_locator_sees_an_edited_callee(package):
 def test_fingerprint_follows_imports_only():
     """An edit of the command line or the analysis does not invalidate the kernels'
     entries; an edit of a closure does."""
-    import granpde
     from pathlib import Path
+
+    import granpde
 
     root = Path(granpde.__file__).parent
     files = _numba_cache.dependencies(str(root / "pdes" / "couette_kernel.py"))
