@@ -2,6 +2,7 @@
 
 .. autosummary::
    radial pressure viscosity divergence conductivity dissipation friction mu_i
+   nonlocal_fluidity
 """
 
 from ._registry import Closure, Registry
@@ -11,6 +12,7 @@ from .dissipation import DISSIPATION
 from .divergence import BOCQUET_2001
 from .friction import FRICTIONAL_PRESSURE, FRICTIONAL_VISCOSITY
 from .mu_i import MU_I
+from .nonlocal_fluidity import NONLOCAL_FLUIDITY
 from .pressure import PRESSURE
 from .radial import RADIAL
 from .viscosity import BULK_LUN, VISCOSITY
@@ -26,6 +28,7 @@ REGISTRIES = {
         FRICTIONAL_PRESSURE,
         FRICTIONAL_VISCOSITY,
         MU_I,
+        NONLOCAL_FLUIDITY,
     )
 }
 
@@ -37,6 +40,7 @@ __all__ = [
     "FRICTIONAL_PRESSURE",
     "FRICTIONAL_VISCOSITY",
     "MU_I",
+    "NONLOCAL_FLUIDITY",
     "PRESSURE",
     "RADIAL",
     "REGISTRIES",

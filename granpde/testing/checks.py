@@ -9,10 +9,12 @@ check                  families and criterion
 =====================  ========================================================
 ``finite_positive``    all: finite and > 0 (frictional pressure: >= 0)
 ``derivative``         all: ``deriv`` against central finite differences
-                       (coefficient families: total derivative with the g0 used)
+                       (coefficient families: total derivative with the g0 used;
+                       nonlocal fluidity: both components, off the kink at mu_s)
 ``monotonic``          increasing in nu: radial (g0), pressure, dissipation,
                        frictional pressure (non-decreasing); mu(I) non-decreasing
-                       in I; frictional viscosity decreasing in the shear rate.
+                       in I; the local fluidity non-decreasing in mu; frictional
+                       viscosity decreasing in the shear rate.
                        Viscosity, conductivity and bulk viscosity are not
                        checked: the kinetic part of Gidaspow's viscosity falls
                        with nu at low nu for a Sinclair-Jackson g0
@@ -27,6 +29,9 @@ check                  families and criterion
 ``coulomb``            frictional viscosity: the stress mu_f * shear_rate is
                        rate-independent (log-log slope near 0) at shear rates
                        >= 0.1 1/s
+``static_branch``      nonlocal fluidity: the local fluidity is zero for
+                       mu <= mu_s and continuous there, the cooperativity
+                       weight (A d / xi)^2 finite at mu_s (no pole)
 =====================  ========================================================
 
 The module needs neither hypothesis nor pytest.
@@ -47,7 +52,7 @@ from ..models import NU_MAX_BOUND
 
 COEFFICIENT_FAMILIES = ("pressure", "viscosity", "conductivity", "dissipation", "bulk_viscosity")
 NU_FAMILIES = ("radial", *COEFFICIENT_FAMILIES, "frictional_pressure")
-FAMILIES = (*NU_FAMILIES, "frictional_viscosity", "mu_i")
+FAMILIES = (*NU_FAMILIES, "frictional_viscosity", "mu_i", "nonlocal_fluidity")
 #: families that must increase (+1) or decrease (-1) in their main variable
 MONOTONIC = {
     "radial": 1,
@@ -55,6 +60,7 @@ MONOTONIC = {
     "dissipation": 1,
     "frictional_pressure": 1,
     "mu_i": 1,
+    "nonlocal_fluidity": 1,
     "frictional_viscosity": -1,
 }
 
@@ -298,6 +304,8 @@ def check_closure(
         checks, domain = _check_mu_i(cl, par, rtol)
     elif cl.family == "frictional_viscosity":
         checks, domain = _check_frictional_viscosity(cl, par, rtol)
+    elif cl.family == "nonlocal_fluidity":
+        checks, domain = _check_nonlocal_fluidity(cl, par, rtol)
     else:
         checks, domain = _check_nu_family(
             cl, par, nu_max, e, RADIAL.get(radial), divergence_exponent, exponent_tol, rtol
@@ -453,3 +461,33 @@ def _check_frictional_viscosity(cl, par, rtol):
         ),
     ]
     return checks, (float(rates[0]), float(rates[-1]))
+
+
+def _check_nonlocal_fluidity(cl, par, rtol):
+    mu_s = par[0]
+    mus = _grid(0.0, 3.0 * mu_s)
+    steps = 1e-5 * np.minimum(np.minimum(mus, np.abs(mus - mu_s)), 1.0)
+    pairs = np.array([cl.func(mu, par) for mu in mus])
+    errors = [
+        _fd_error(lambda mu, k=k: cl.func(mu, par)[k], lambda mu, k=k: cl.deriv(mu, par)[k],
+                  mus, steps)
+        for k in (0, 1)
+    ]
+    value = max(errors)
+    local = pairs[:, 0]
+    scale = float(np.max(np.abs(local)))
+    static = [abs(g) for mu, g in zip(mus, local, strict=True) if mu <= mu_s]
+    jump = max([*static, abs(cl.func(mu_s, par)[0]), abs(cl.func(mu_s * (1 + 1e-9), par)[0])])
+    weight_at_onset = float(cl.func(mu_s, par)[1])
+    onset = jump / scale if scale > 0 else math.inf
+    checks = [
+        _positive(pairs.ravel(), allow_zero=True),
+        CheckResult("derivative", value <= rtol, value, f"<= {rtol:g}",
+                    "largest relative error of both components of deriv against central "
+                    "differences in mu"),
+        _monotonic(local, MONOTONIC["nonlocal_fluidity"], "mu"),
+        CheckResult("static_branch", onset <= 1e-8 and math.isfinite(weight_at_onset), onset,
+                    "<= 1e-08, finite m", "max |G| for mu <= mu_s and just above, over max |G|; "
+                    f"m(mu_s) = {weight_at_onset:g}"),
+    ]
+    return checks, (float(mus[0]), float(mus[-1]))

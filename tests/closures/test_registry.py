@@ -18,6 +18,7 @@ def test_one_registry_per_family():
         "frictional_pressure",
         "frictional_viscosity",
         "mu_i",
+        "nonlocal_fluidity",
     }
     for family, reg in REGISTRIES.items():
         assert reg.family == family
