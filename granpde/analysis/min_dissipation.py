@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.linalg import LinAlgError, solveh_banded
 from scipy.optimize import brentq, minimize
+from threadpoolctl import threadpool_limits
 
 from .._checks import check_nonnegative, check_positive
 
@@ -224,19 +225,24 @@ def _branches(cell: SplitBottomCell, segments: int) -> dict[str, tuple[float, np
                         lid_depth=cell.lid_depth / scale)
     found = {}
     z = np.linspace(0.0, height, levels[0] + 1)
-    for name, x0 in _starts(scaled, z).items():
-        dz, w = z[1] - z[0], scaled.weight(z)
-        x = minimize(_energy, x0, args=(dz, w, 1.0), jac=True, method="L-BFGS-B",
-                     bounds=[(low, high)] * x0.size,
-                     options={"maxiter": 20000, "ftol": 1e-14, "gtol": 1e-12}).x
-        previous = z
-        for n in levels:
-            fine = np.linspace(0.0, height, n + 1)
-            x = np.interp(fine, previous, np.concatenate([[1.0], x]))[1:]
-            x, energy = _polish(x, fine[1] - fine[0], scaled.weight(fine), 1.0, low, high)
-            previous = fine
-        found[name] = (energy, np.concatenate([[1.0], x]))
+    with threadpool_limits(1, user_api="blas"):  # threaded BLAS: 30x slower on busy cores
+        for name, x0 in _starts(scaled, z).items():
+            found[name] = _descend(scaled, x0, z, levels, low, high)
     return found
+
+
+def _descend(scaled, x0, z, levels, low, high):
+    """L-BFGS-B on the coarse grid, then refinement with the Newton polish."""
+    x = minimize(_energy, x0, args=(z[1] - z[0], scaled.weight(z), 1.0), jac=True,
+                 method="L-BFGS-B", bounds=[(low, high)] * x0.size,
+                 options={"maxiter": 5000, "ftol": 1e-12, "gtol": 1e-10}).x
+    previous, energy = z, math.nan
+    for n in levels:
+        fine = np.linspace(0.0, scaled.fill, n + 1)
+        x = np.interp(fine, previous, np.concatenate([[1.0], x]))[1:]
+        x, energy = _polish(x, fine[1] - fine[0], scaled.weight(fine), 1.0, low, high)
+        previous = fine
+    return energy, np.concatenate([[1.0], x])
 
 
 def _surface(cell, segments, energy, r, start, other) -> MinimumDissipationSurface:

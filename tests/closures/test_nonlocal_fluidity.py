@@ -57,7 +57,9 @@ def test_local_fluidity_is_the_linear_mu_i_law(mu_s, b, inertial, p, rho_s, d):
     par = np.array([mu_s, b, 0.48])
     mu = mu_s + b * inertial
     rate = nf.flow_rule(nf.local_fluidity(mu, p, rho_s, d, par), mu)
-    assert rate == pytest.approx(inertial * math.sqrt(p / rho_s) / d, rel=1e-11)
+    # mu - mu_s is computed from mu: rounding of mu relative to b I
+    rounding = 4e-16 * mu / (b * inertial)
+    assert rate == pytest.approx(inertial * math.sqrt(p / rho_s) / d, rel=1e-13 + rounding)
     assert nf.local_fluidity(mu_s * (1.0 - 1e-3 * inertial), p, rho_s, d, par) == 0.0
 
 
