@@ -49,7 +49,12 @@ from scipy.optimize import brentq
 from scipy.special import lambertw
 
 from .._checks import check_positive, check_scalar
-from ..closures.nonlocal_fluidity import GLASS_BEADS, NONLOCAL_FLUIDITY, check_model_parameters
+from ..closures.nonlocal_fluidity import (
+    GLASS_BEADS,
+    NONLOCAL_FLUIDITY,
+    PACKING_FRACTION,
+    check_model_parameters,
+)
 
 __all__ = [
     "LocalCouette",
@@ -90,7 +95,7 @@ class NonlocalCouetteCell:
             raise ValueError(msg)
         object.__setattr__(self, "omega", omega)
         closure = NONLOCAL_FLUIDITY.get(self.closure)
-        check_model_parameters(closure, closure.par(mu_s=self.mu_s, b=self.b, A=self.A), 0.62)
+        check_model_parameters(closure, self.par, PACKING_FRACTION)
 
     @property
     def velocity_scale(self) -> float:
@@ -144,10 +149,7 @@ class NonlocalCouetteSolution:
         if np.any((r < cell.inner_radius) | (r > cell.outer_radius)):
             msg = f"r must lie in [{cell.inner_radius:g}, {cell.outer_radius:g}] m"
             raise ValueError(msg)
-        omega, g = np.empty_like(r), np.empty_like(r)
-        for low, high, omega_of, g_of in self._pieces:
-            inside = (r >= low) & (r <= high)
-            omega[inside], g[inside] = omega_of(r[inside]), g_of(r[inside])
+        omega, g = _evaluate(self._pieces, r)
         mu = self.wall_stress_ratio * (cell.inner_radius / r) ** 2
         return {"omega": omega, "u_theta": r * omega, "fluidity": g, "mu": mu}
 
@@ -259,7 +261,7 @@ class _Trial:
         g = np.linalg.solve(matrix, rhs)
         self.g = [g[j * (n + 1):(j + 1) * (n + 1)] for j in range(k)]
         self.mu = [mu_w * (r_i / r) ** 2 for r in self.r]
-        self.cuts, self.mu_w, self.edge = cuts, mu_w, edge
+        self.mu_w, self.edge = mu_w, edge
         # omega(r) = integral from r to R_o of g mu / r'
         rates = [q @ (g * mu / r) for q, g, mu, r in zip(self.q, self.g, self.mu, self.r,
                                                           strict=True)]
@@ -272,6 +274,15 @@ class _Trial:
             (r[0], r[-1], BarycentricInterpolator(r, w), BarycentricInterpolator(r, g))
             for r, w, g in zip(self.r, self.omega, self.g, strict=True)
         )
+
+
+def _evaluate(pieces, r):
+    """omega and g at radii ``r`` from the subdomains' interpolants."""
+    omega, g = np.empty_like(r), np.empty_like(r)
+    for low, high, omega_of, g_of in pieces:
+        inside = (r >= low) & (r <= high)
+        omega[inside], g[inside] = omega_of(r[inside]), g_of(r[inside])
+    return omega, g
 
 
 def _shoot(cell: NonlocalCouetteCell, n: int) -> _Trial:
@@ -305,20 +316,18 @@ def solve_nonlocal_couette(cell: NonlocalCouetteCell | None = None, *,
         The :class:`NonlocalCouetteSolution`.
     """
     cell = NonlocalCouetteCell() if cell is None else cell
+    if cell.A == 0.0:
+        msg = "A must be > 0 for the nonlocal solution; its local limit A = 0 is local_couette"
+        raise ValueError(msg)
     if isinstance(points, bool) or not isinstance(points, int) or points < 12:
         msg = f"points must be an integer >= 12, got {points!r}"
         raise ValueError(msg)
     fine, coarse = _shoot(cell, points), _shoot(cell, (2 * points) // 3)
     r, omega, g, mu = (_stitch(parts) for parts in (fine.r, fine.omega, fine.g, fine.mu))
-    solution = NonlocalCouetteSolution(
+    coarse_omega = _evaluate(coarse.pieces(), r)[0]
+    return NonlocalCouetteSolution(
         cell, r, omega, r * omega, g, mu, g * mu, fine.mu_w,
         2.0 * math.pi * cell.inner_radius**2 * fine.mu_w * cell.pressure, fine.edge,
-        error=0.0, torque_error=abs(coarse.mu_w / fine.mu_w - 1.0), points=points,
-        _pieces=fine.pieces(),
+        error=float(np.max(np.abs(coarse_omega - omega))) / cell.omega,
+        torque_error=abs(coarse.mu_w / fine.mu_w - 1.0), points=points, _pieces=fine.pieces(),
     )
-    coarse_omega = NonlocalCouetteSolution(
-        cell, r, omega, r * omega, g, mu, g * mu, coarse.mu_w, 0.0, coarse.edge, 0.0, 0.0,
-        points, coarse.pieces(),
-    ).profiles(r)["omega"]
-    error = float(np.max(np.abs(coarse_omega - omega))) / cell.omega
-    return replace(solution, error=error)

@@ -218,6 +218,8 @@ def test_bad_cells_are_refused(changes, match):
 
 
 def test_bad_arguments_are_refused(reference):
+    with pytest.raises(ValueError, match="A must be > 0 for the nonlocal solution"):
+        solve_nonlocal_couette(HENANN.with_(A=0.0))
     with pytest.raises(ValueError, match="points must be an integer >= 12"):
         solve_nonlocal_couette(points=8)
     with pytest.raises(ValueError, match=r"fraction must lie in \(0, 1\)"):
