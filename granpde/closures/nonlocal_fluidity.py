@@ -146,7 +146,7 @@ _COMMON = dict(
 
 for _closure in (
     Closure(
-        "henann_kamrin", func=henann_kamrin, deriv=henann_kamrin_prime,
+        "henann_kamrin", func=henann_kamrin, deriv=henann_kamrin_prime, code=0,
         params=("mu_s", "b", "A"), defaults=GLASS_BEADS,
         notes="exact cooperativity, equation written as (A d)^2 lap g = |mu - mu_s| "
         "(g - g_loc): no pole at mu_s and a regular local limit A = 0. Glass-bead "
@@ -156,7 +156,7 @@ for _closure in (
     ),
     Closure(
         "henann_kamrin_capped", func=henann_kamrin_capped, deriv=henann_kamrin_capped_prime,
-        params=("mu_s", "b", "A", "xi_cap"), defaults=(*GLASS_BEADS, XI_CAP),
+        code=1, params=("mu_s", "b", "A", "xi_cap"), defaults=(*GLASS_BEADS, XI_CAP),
         notes="Henann's UEL cap: xi/d = xi_cap - a (mu - mu_s)^2 within "
         "delta = (5 A / (4 xi_cap))^2 of mu_s (C^1 join, a = A / (4 delta^2.5)), so "
         "(A d / xi)^2 >= (A / xi_cap)^2; xi_cap in grain diameters",
