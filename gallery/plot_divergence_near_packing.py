@@ -20,8 +20,8 @@ tau* ~ eps^(-(3 beta - 1)/2), mu_eff ~ eps^(-(beta - 1)/2).
 
 Expected runtime: ~10 s on 2 cores.
 
-Reference: physics.md §3 (g0 table), §6.2-§6.4 (divergence model), §9 (behaviour near
-packing); Bocquet et al., PRE 65, 011307 (2001).
+Reference: granpde physics reference, :ref:`physics-radial` (g0),
+:ref:`physics-divergence-model`, :ref:`physics-packing`; Bocquet et al., PRE 65, 011307 (2001).
 """
 
 import os
@@ -42,7 +42,7 @@ BETAS = (1.5, 1.75, 2.0)
 EPS = NU_MAX * np.geomspace(1e-7, 0.5, 90)  # distance to packing nu_max - nu
 FIT = (EPS >= NU_MAX * 1e-7) & (EPS <= NU_MAX * 1e-4)  # asymptotic window of the fits
 TOL = 0.002  # tolerance on the fitted slopes
-# expected slope of g0 against nu_max - nu (physics.md §3)
+# expected slope of g0 against nu_max - nu (docs/physics/closures.rst, radial distribution)
 RADIAL = {
     "sinclair_jackson": -1.0,
     "ding_gidaspow": -1.0,
@@ -94,7 +94,7 @@ for beta, c in coef_div.items():
         found[f"divergence(beta={beta:g}) {key}"] = (slope(c[key]), -1.0)
     found[f"divergence(beta={beta:g}) F_mu/F_kappa"] = (slope(c["F_mu"] / c["F_kappa"]),
                                                        1.0 - beta)
-# 4. homogeneous shear: the exponents of physics.md §6.3
+# 4. homogeneous shear: the exponents of docs/physics/exact.rst (homogeneous shear)
 for beta, res in shear.items():
     for key, expected in dense_limit_exponents(beta).items():
         found[f"shear(beta={beta:g}) {key}"] = (slope([getattr(r, key) for r in res]), expected)
@@ -152,7 +152,7 @@ fig.savefig(path, dpi=110)
 plt.close(fig)
 
 worst = max(found, key=lambda k: abs(found[k][0] - found[k][1]))
-print(f"{len(found)} slopes checked against physics.md §3, §6.3, §9 to within {TOL:g}; "
+print(f"{len(found)} slopes checked against the physics reference to within {TOL:g}; "
       f"worst {worst}: {found[worst][0]:+.4f} vs {found[worst][1]:+.4f}")
 for beta in BETAS:
     print(f"beta = {beta:g}: F_mu slope {found[f'divergence(beta={beta:g}) F_mu'][0]:+.4f}, "

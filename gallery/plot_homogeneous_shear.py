@@ -3,13 +3,13 @@ Homogeneous shear and Bagnold scaling
 =====================================
 
 Context: in uniform simple shear the kinetic-theory balance of shear heating and
-collisional dissipation has an exact solution (physics.md §8). Temperature and
+collisional dissipation has an exact solution (:ref:`physics-homogeneous-shear`). Temperature and
 stresses then scale with the shear rate as T ~ (d gamma_dot)^2 and
 tau, p ~ rho_s d^2 gamma_dot^2 (Bagnold scaling) at every solids fraction, with
 dimensionless prefactors set by the closures. This script plots those prefactors
 and the effective friction mu_eff = tau/p against the solids fraction for several
 radial distribution functions and for the viscosity-divergence model, checks the
-values against the table of physics.md §8, and shows how a frictional stress
+values against the reference table of the same section, and shows how a frictional stress
 breaks Bagnold scaling below the crossover shear rate.
 
 Equations: T/(d gamma_dot)^2 = F_mu/F_gamma, tau/(rho_s d^2 gamma_dot^2) =
@@ -19,7 +19,8 @@ gamma_x = sqrt(p_f sin(phi) / (rho_s d^2 tau*)).
 
 Expected runtime: ~5 s on 2 cores.
 
-Reference: physics.md §8 (table for e = 0.9, dense limits, friction crossover);
+Reference: granpde physics reference, :ref:`physics-homogeneous-shear` (table for
+e = 0.9, dense limits, friction crossover);
 Bagnold, Proc. R. Soc. A 225, 49 (1954).
 """
 
@@ -42,7 +43,7 @@ DENSITY = 2500.0  # kg/m^3
 RESTITUTION = 0.9
 NUS = np.linspace(0.02, 0.62, 121)  # solids fractions of the curves
 RATES = (0.1, 10.0, 1000.0)  # shear rates [1/s] of the Bagnold-collapse markers
-# physics.md §8, e = 0.9: T/(d g)^2 | tau/(rho d^2 g^2) | p/(rho d^2 g^2) | mu_eff
+# docs/physics/exact.rst, e = 0.9: T/(d g)^2 | tau/(rho d^2 g^2) | p/(rho d^2 g^2) | mu_eff
 TABLE = {  # as printed, so each value carries its number of digits
     "CS + Gidaspow": {
         0.10: "7.052 0.3139 1.054 0.298", 0.30: "1.287 0.4188 1.477 0.284",
@@ -63,7 +64,7 @@ TABLE = {  # as printed, so each value carries its number of digits
 }
 DOUBLE_ROUNDED = {("Sinclair-Jackson + Gidaspow", 0.30, "1.953"),
                   ("Lun-Savage + Gidaspow", 0.50, "0.305")}
-# friction crossover (physics.md §8 example: d = 3 mm, Fr = 0.05 Pa, phi = 28.5 deg)
+# friction crossover (docs/physics/exact.rst example: d = 3 mm, Fr = 0.05 Pa, phi = 28.5 deg)
 FRICTION_DIAMETER = 3e-3  # m
 CROSSOVER = {0.52: 2.4, 0.55: 10.7, 0.58: 42.0, 0.60: 140.0}  # nu: gamma_x [1/s]
 
@@ -104,7 +105,7 @@ for name in families:
             spread = max(spread, float(np.ptp(vals) / np.mean(vals)))
 assert spread < 1e-12, spread
 
-# 2. the physics.md §8 table, to its printed digits (half a unit of the last digit)
+# 2. the reference table, to its printed digits (half a unit of the last digit)
 checked = 0
 for name, rows in TABLE.items():
     for nu, printed in rows.items():
@@ -166,7 +167,7 @@ axes[1, 0].yaxis.set_minor_formatter(ScalarFormatter())
 for rate, sym in symbols.items():
     axes[0, 1].plot([], [], sym, color="k", mfc="none", ms=sizes[rate],
                     label=rf"$\dot\gamma$ = {rate:g} 1/s")
-axes[0, 1].plot([], [], "k+", label="physics.md §8 table")
+axes[0, 1].plot([], [], "k+", label="reference table [V-calc]")
 axes[0, 0].legend(fontsize=7)
 axes[0, 1].legend(fontsize=7)
 axes[1, 0].legend(fontsize=7)
@@ -191,7 +192,7 @@ fig.savefig(path, dpi=110)
 plt.close(fig)
 
 print(f"Bagnold collapse over shear rates {RATES} 1/s: max relative spread {spread:.1e}")
-print(f"physics.md §8 table: {checked} values agree to printed digits; nu = 0.5 "
+print(f"reference table: {checked} values agree to printed digits; nu = 0.5 "
       f"Sinclair-Jackson + Gidaspow: T* = {sj.temperature_scaled:.3f}, "
       f"tau* = {sj.shear_stress_scaled:.3f}, p* = {sj.pressure_scaled:.2f}, "
       f"mu_eff = {sj.mu_eff:.3f}")

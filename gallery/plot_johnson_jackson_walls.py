@@ -12,17 +12,17 @@ specularity over three decades and compares slip speed and inner-wall stress wit
 no-slip cell; then, with the pressure imposed at the outer wall, it compares the
 rate dependence of the wall stress ratio sigma/p with JJ and no-slip walls.
 
-Equations: |tau_w| = pi sqrt(3) phi' rho_s nu g0 sqrt(T) |u_sl| / (6 nu_max);
-q_in = pi sqrt(3) phi' rho_s nu g0 sqrt(T) u_sl^2 / (6 nu_max)
-     - pi sqrt(3) (1 - e_w^2) rho_s nu g0 T^(3/2) / (4 nu_max).
-For phi' -> 0 the wall barely drags the grains (u_sl -> V); the heat input
-~ phi' sqrt(T) V^2 balances losses ~ T^(3/2), so T_w ~ phi' V^2 and
-tau_w ~ phi' sqrt(T_w) V ~ phi'^(3/2) V^2.
+Equations: tau_w = pi sqrt(3) phi' rho_s nu g0 sqrt(T) u_sl / (6 nu_max), opposing the
+slip u_sl; q_in = pi sqrt(3) phi' rho_s nu g0 sqrt(T) u_sl^2 / (6 nu_max) -
+pi sqrt(3) (1 - e_w^2) rho_s nu g0 T^(3/2) / (4 nu_max). For phi' -> 0 the wall barely
+drags the grains (u_sl -> V); the heat input ~ phi' sqrt(T) V^2 balances losses
+~ T^(3/2), so T_w ~ phi' V^2 and tau_w ~ phi' sqrt(T_w) V ~ phi'^(3/2) V^2.
 
 Expected runtime: ~30 s on 2 cores.
 
-Reference: Johnson & Jackson, J. Fluid Mech. 176, 67 (1987); physics.md §7 (boundary
-conditions) and §6.3 (sketch: JJ walls and a rate-independent sigma/p).
+Reference: Johnson & Jackson, J. Fluid Mech. 176, 67 (1987); granpde physics reference,
+:ref:`physics-walls` and :ref:`physics-jj-mechanism` (sketch: JJ walls and a
+rate-independent sigma/p).
 """
 
 import os
@@ -93,8 +93,8 @@ scaled_t = t_wall / (spec * SPEED**2)
 assert np.ptp(scaled_t[low]) / scaled_t[low].mean() < 0.05, scaled_t[low]
 # 3. even the roughest JJ wall (phi' = 1) is not a no-slip wall in this cell: report it
 ratio_rough = tau[-1] / tau_ns
-# 4. pressure confinement: JJ walls make sigma/p nearly rate independent (physics.md §6.3
-#    sketch), no-slip adiabatic walls do not
+# 4. pressure confinement: JJ walls make sigma/p nearly rate independent (the sketch in
+#    docs/physics/exact.rst, JJ walls), no-slip adiabatic walls do not
 exps = {}
 for walls, sweep in pressure.items():
     v = np.array(sweep.speeds)

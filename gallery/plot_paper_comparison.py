@@ -2,24 +2,27 @@
 The paper comparison in miniature
 =================================
 
-Context: Khalilitehrani, Abrahamsson & Rasmuson (2014) compare three continuum models
-of dense granular flow in a Couette shear cell: pure kinetic theory (KTGF), KTGF with
-a Johnson-Jackson/Schaeffer frictional stress, and the viscosity-divergence model of
-Bocquet et al. This script solves the default comparison cell (a gap of 20 grain
-diameters, fill 0.6, no-slip adiabatic walls) for the three families at four wall
-speeds over three decades, and shows the profiles at 1 m/s and the inner-wall stress
-against wall speed: KTGF is Bagnold (tau ~ V^2), friction gives a rate-independent
-plateau at low speed, the divergence model localises the shear in a band a grain
-diameter wide with fluctuations dV ~ |shear rate|^(1/(2 beta - 1)).
+Context: the paper *On the continuum modeling of dense granular flow in high shear
+granulation*, Powder Technol. (2014) (authors unverified, :ref:`physics-seed-paper`),
+compares three continuum models of dense granular flow in a Couette shear cell: pure
+kinetic theory (KTGF), KTGF with a Johnson-Jackson/Schaeffer frictional stress, and the
+viscosity-divergence model of Bocquet et al. This script solves the default comparison
+cell (a gap of 20 grain diameters, fill 0.6, no-slip adiabatic walls) for the three
+families at four wall speeds over three decades, and shows the profiles at 1 m/s and the
+inner-wall stress against wall speed: KTGF is Bagnold (tau ~ V^2), friction gives a
+rate-independent plateau at low speed, the divergence model localises the shear in a band
+a grain diameter wide with fluctuations dV ~ shear_rate^(1/(2 beta - 1)).
 
-Equations: tau = rho_s d^2 gamma_dot^2 F_mu^(3/2) F_gamma^(-1/2) (Bagnold, physics.md §8);
-tau_f = p_f sin(phi) (Coulomb, §5); dV = sqrt(T) ~ gamma_dot^(1/(2 beta - 1)) and
-V(y) ~ exp(-(2 beta - 1) y / l) with l = d sqrt(2 F_kappa / F_gamma) (§6.2, §6.3).
+Equations: tau = rho_s d^2 gamma_dot^2 F_mu^(3/2) F_gamma^(-1/2) (Bagnold,
+:ref:`physics-homogeneous-shear`); tau_f = p_f sin(phi) (Coulomb,
+:ref:`physics-friction`); dV = sqrt(T) ~ gamma_dot^(1/(2 beta - 1)) and
+V(y) ~ exp(-(2 beta - 1) y / l) with l = d sqrt(2 F_kappa / F_gamma)
+(:ref:`physics-divergence-exponent`, :ref:`physics-dense-limit`).
 
 Expected runtime: ~30 s on 2 cores.
 
-Reference: Khalilitehrani et al., Powder Technol. (2014); Bocquet et al., PRE 65,
-011307 (2001); physics.md §6, §8, §11.
+Reference: Powder Technol. (2014), see :ref:`physics-seed-paper`; Bocquet et al., PRE 65,
+011307 (2001); granpde physics reference, :ref:`physics-models`.
 """
 
 import os
@@ -40,7 +43,7 @@ OUT.mkdir(parents=True, exist_ok=True)
 FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 SPEEDS = (0.01, 0.1, 1.0, 10.0)  # inner wall speed [m/s]
 CELLS = 60
-BETA = 1.75  # viscosity-divergence exponent of models.divergence() (physics.md §6.2)
+BETA = 1.75  # divergence exponent of models.divergence() (docs/physics/models.rst)
 
 # %% Scene
 # the comparison's default cell (r 50-70 mm, d = 1 mm, rho_s = 2500 kg/m^3, e = 0.9,

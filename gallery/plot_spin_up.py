@@ -18,7 +18,8 @@ inventory int nu 2 pi r dr is conserved (closed cell).
 
 Expected runtime: ~15 s on 2 cores.
 
-Reference: physics.md §2 (governing equations), §7 (the Couette cell); py-pde
+Reference: granpde physics reference, :ref:`physics-equations`, :ref:`physics-couette`;
+py-pde
 (Zwicker, J. Open Source Softw. 5, 2158 (2020)) for PDEBase.solve, trackers and storage.
 """
 

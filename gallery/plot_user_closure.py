@@ -4,7 +4,7 @@ A user-defined closure, checked and run
 
 Context: granpde's closures are plain numba-compilable functions, so a new one is a few
 lines of Python. This script writes its own radial distribution function, the simple
-pole g0 = 1/(1 - nu/nu_max) (a candidate for the g of Bocquet et al., physics.md §3),
+pole g0 = 1/(1 - nu/nu_max) (a candidate for the g of Bocquet et al., :ref:`physics-radial`),
 wraps it with ``custom_closure``, runs the limiting-case checks of
 ``granpde.check_closure`` on it (and on a deliberately wrong variant, which they
 reject), builds a KTGF model with it and solves the Couette cell, against the built-in
@@ -14,11 +14,12 @@ predicts, while the Bagnold scaling of the fill-confined cell is unchanged.
 
 Equations: user g0 = nu_max/(nu_max - nu); built-in g0 = [1 - (nu/nu_max)^(1/3)]^-1
 ~ 3 nu_max/(nu_max - nu); homogeneous shear tau* = F_mu^(3/2)/F_gamma^(1/2)
-(physics.md §8), so tau_user/tau_SJ ~ tau*_user(fill)/tau*_SJ(fill).
+(:ref:`physics-homogeneous-shear`), so tau_user/tau_SJ ~ tau*_user(fill)/tau*_SJ(fill).
 
 Expected runtime: ~25 s on 2 cores.
 
-Reference: physics.md §3 (radial distribution functions), §8 (homogeneous shear);
+Reference: granpde physics reference, :ref:`physics-radial`,
+:ref:`physics-homogeneous-shear`;
 granpde.closures.custom_closure and granpde.testing.check_closure.
 """
 
@@ -66,7 +67,7 @@ def cell(model, speed):
 
 # %% Model
 mine = custom_closure("radial", simple_pole, name="simple_pole",
-                      reference="1/(1 - nu/nu_max), physics.md §3 (Bocquet candidate [M])")
+                      reference="1/(1 - nu/nu_max), a candidate g0 of Bocquet et al. [M]")
 report = check_closure(mine, nu_max=NU_MAX, divergence_exponent=-1.0)
 print(report)
 wrong = check_closure(wrong_pole, "radial", nu_max=NU_MAX, divergence_exponent=-1.0)

@@ -9,9 +9,12 @@ diameters and stress values are **not** known here, and recollections of them
 of fact 4.
 
 Each fact has a check that decides whether a model result reproduces it and
-returns a :class:`Verdict`: the decision, the number that decides it and the
-criterion as text. The thresholds are named keyword arguments; their defaults
-are conventions chosen here (justified in each docstring), not measurements.
+returns a :class:`Verdict`: the decision (yes, no or not decided), the number
+that decides it, the criterion as text and, for every answer but yes, the
+reason. The thresholds are named keyword arguments; their defaults are
+conventions chosen here (justified in each docstring), not measurements.
+The facts, their sources and what decides each are described in the granpde
+physics reference, :ref:`physics-experiments`.
 
     >>> from granpde.experiments import FACTS_BY_ID
     >>> FACTS_BY_ID["fluctuation_power_law"].measured
@@ -37,7 +40,7 @@ LOSERT_2000 = ("W. Losert, L. Bocquet, T. C. Lubensky and J. P. Gollub, "
                "Phys. Rev. Lett. 85, 1428 (2000); arXiv:cond-mat/0004401")
 BOCQUET_2001 = ("L. Bocquet, W. Losert, D. Schalk, T. C. Lubensky and J. P. Gollub, "
                 "Phys. Rev. E 65, 011307 (2001; issue dated 2002); arXiv:cond-mat/0012356")
-_WHERE = "abstract; physics.md §6.1, §10.1; validation.md §2a"
+_WHERE = "the abstract (granpde physics reference: docs/physics/experiments.rst)"
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,7 @@ class Fact:
         number: position in :data:`FACTS` (1-5).
         statement: what was observed, as close to the abstract as possible.
         citation: the paper(s).
-        provenance: tag of the legend of physics.md §0.
+        provenance: provenance tag (:ref:`physics-provenance`).
         source: where it was verified.
         measured: the measured number, where the fact has one.
     """
@@ -110,26 +113,54 @@ FACTS = (
 FACTS_BY_ID = {f.id: f for f in FACTS}
 
 
+#: the three answers of a :class:`Verdict`, by its ``reproduced`` value
+ANSWERS = {True: "yes", False: "no", None: "not decided"}
+
+
 @dataclass(frozen=True)
 class Verdict:
     """Whether a model result reproduces a fact.
 
     Attributes:
         fact: id of the :class:`Fact`.
-        reproduced: the decision.
+        reproduced: the decision: ``True`` (yes), ``False`` (no) or ``None``
+            (not decided: the result cannot show the fact either way, e.g. a
+            model without a granular temperature, or a tail too short to fit).
         value: the number that decides it; ``None`` when it could not be computed.
         criterion: the rule applied, as text.
-        reason: why ``value`` is missing; ``None`` otherwise.
+        reason: why the answer is not yes (the number against the criterion, or
+            why no number could be computed); ``None`` for a yes.
     """
 
     fact: str
-    reproduced: bool
+    reproduced: bool | None
     value: float | None
     criterion: str
     reason: str | None = None
 
+    def __post_init__(self):
+        if self.reproduced is not True and not self.reason:
+            msg = f"a {self.answer!r} verdict on {self.fact!r} needs a reason"
+            raise ValueError(msg)
+
+    @property
+    def answer(self) -> str:
+        """``"yes"``, ``"no"`` or ``"not decided"``."""
+        return ANSWERS[self.reproduced]
+
     def as_dict(self) -> dict:
-        return asdict(self)
+        return {**asdict(self), "answer": self.answer}
+
+
+def _from_fit(fact: str, fit, criterion: str, undecided: tuple[str, ...]) -> Verdict:
+    """The verdict of a fit that could not be made: not decided when its failure is
+    one of ``undecided``, else no; the fit's reason either way."""
+    decided = fit.failure not in undecided
+    return Verdict(fact, False if decided else None, None, criterion, fit.reason)
+
+
+def _judged(fact: str, passed: bool, value: float, criterion: str, why: str) -> Verdict:
+    return Verdict(fact, bool(passed), value, criterion, None if passed else why)
 
 
 def check_shear_band(solution, *, max_length: float = 10.0, **fit_options) -> Verdict:
@@ -142,7 +173,9 @@ def check_shear_band(solution, *, max_length: float = 10.0, **fit_options) -> Ve
     itself: with its defaults u/V must fall to a tenth (about 2.3 ℓ), decay
     exponentially over two more lengths and stay two lengths clear of the far
     wall, so a fit exists only for ℓ below about a sixth of the gap. A
-    profile without such a tail is not a band.
+    profile without such a tail is not a band: the answer is no, with the
+    fit's reason. It is not decided where the grid does not resolve the tail
+    (too few cells in it) or there is no velocity profile to fit.
 
     Args:
         solution: a :class:`~granpde.analysis.regimes.Profile` or solution-like object.
@@ -153,8 +186,9 @@ def check_shear_band(solution, *, max_length: float = 10.0, **fit_options) -> Ve
                  f"length l_u <= {max_length:g} d")
     fit = decay_length(solution, "velocity", **fit_options)
     if not fit.ok:
-        return Verdict("shear_band", False, None, criterion, fit.reason)
-    return Verdict("shear_band", fit.value <= max_length, fit.value, criterion)
+        return _from_fit("shear_band", fit, criterion, ("no_data", "unresolved"))
+    return _judged("shear_band", fit.value <= max_length, fit.value, criterion,
+                   f"l_u = {fit.value:.3g} d > {max_length:g} d")
 
 
 def check_rate_independent_profile(solutions: Sequence, *, tolerance: float = 0.05) -> Verdict:
@@ -173,15 +207,19 @@ def check_rate_independent_profile(solutions: Sequence, *, tolerance: float = 0.
     criterion = f"max |u/V - u_ref/V_ref| over the gap <= {tolerance:g}"
     profs = [as_profile(s) for s in solutions]
     if len({p.speed for p in profs}) < 2:
-        return Verdict("rate_independent_profile", False, None, criterion,
+        return Verdict("rate_independent_profile", None, None, criterion,
                        "needs profiles at two or more wall speeds")
     ref = profs[0]
     x = ref.distance
-    diff = max(
+    diffs = [
         float(np.max(np.abs(np.interp(x, p.distance, p.velocity_ratio) - ref.velocity_ratio)))
         for p in profs[1:]
-    )
-    return Verdict("rate_independent_profile", diff <= tolerance, diff, criterion)
+    ]
+    worst = int(np.argmax(diffs))
+    diff = diffs[worst]
+    return _judged("rate_independent_profile", diff <= tolerance, diff, criterion,
+                   f"u/V at V = {profs[1 + worst].speed:.3g} m/s differs from u/V at "
+                   f"V = {ref.speed:.3g} m/s by up to {diff:.3g} > {tolerance:g}")
 
 
 def check_exponential_fluctuations(solution, *, min_r_squared: float = 0.99,
@@ -194,6 +232,9 @@ def check_exponential_fluctuations(solution, *, min_r_squared: float = 0.99,
     lengths, i.e. a fall by e² ≈ 7.4 or more), "approximately exponential"
     leaves at most 1 % of the variance of ln √T unexplained; the exact §6.3
     profile gives R² > 0.9999. A convention, not a measured bound.
+    Not decided where no tail of two decay lengths fits in the gap, the grid
+    does not resolve it, or the model has no temperature; no where √T does
+    not fall off or the fit is poor.
 
     Args:
         solution: a :class:`~granpde.analysis.regimes.Profile` or solution-like object.
@@ -202,11 +243,14 @@ def check_exponential_fluctuations(solution, *, min_r_squared: float = 0.99,
     """
     criterion = f"R^2 of the exponential fit of sqrt(T) on its tail >= {min_r_squared:g}"
     fit = decay_length(solution, "fluctuation", **fit_options)
-    if not fit.ok or fit.r_squared is None:
-        return Verdict("exponential_fluctuations", False, None, criterion,
-                       fit.reason or "R^2 undefined")
-    return Verdict("exponential_fluctuations", fit.r_squared >= min_r_squared,
-                   fit.r_squared, criterion)
+    if not fit.ok:
+        return _from_fit("exponential_fluctuations", fit, criterion,
+                         ("no_data", "unresolved", "short_window"))
+    if fit.r_squared is None:
+        return Verdict("exponential_fluctuations", None, None, criterion,
+                       "R^2 undefined: sqrt(T) is constant on the window")
+    return _judged("exponential_fluctuations", fit.r_squared >= min_r_squared,
+                   fit.r_squared, criterion, f"R^2 = {fit.r_squared:.4g} < {min_r_squared:g}")
 
 
 def check_fluctuation_exponent(solution, *, tolerance: float | None = None,
@@ -229,9 +273,10 @@ def check_fluctuation_exponent(solution, *, tolerance: float | None = None,
     criterion = f"|n - {measured.value:g}| <= {tol:g} for sqrt(T) ~ |shear rate|^n"
     fit = fluctuation_exponent(solution, window=window)
     if not fit.ok:
-        return Verdict("fluctuation_power_law", False, None, criterion, fit.reason)
-    return Verdict("fluctuation_power_law", abs(fit.value - measured.value) <= tol,
-                   fit.value, criterion)
+        return _from_fit("fluctuation_power_law", fit, criterion, ("no_data",))
+    miss = abs(fit.value - measured.value)
+    return _judged("fluctuation_power_law", miss <= tol, fit.value, criterion,
+                   f"n = {fit.value:.3g}: |n - {measured.value:g}| = {miss:.3g} > {tol:g}")
 
 
 def check_rate_independent_stress(solutions: Sequence = (), *, speeds=None, stresses=None,
@@ -242,9 +287,13 @@ def check_rate_independent_stress(solutions: Sequence = (), *, speeds=None, stre
     (:func:`~granpde.analysis.regimes.stress_exponent`), from solutions or
     from ``speeds`` and ``stresses``. Default ``max_exponent`` = 0.2: it
     separates "approximately independent" from every rival scaling of
-    physics.md: Bagnold n = 2 (§8), Newtonian n = 1, and the zero-flux
-    viscosity-divergence model n = -(β-1)/β = -0.43 (§6.3) [R]; over two
+    the physics reference: Bagnold n = 2 (:ref:`physics-homogeneous-shear`),
+    Newtonian n = 1, and the zero-flux viscosity-divergence model
+    n = -(β-1)/β = -0.43 (:ref:`physics-scaling-symmetry`) [R]; over two
     decades of speed |n| = 0.2 changes the stress by at most 100^0.2 ≈ 2.5 times.
+    The exponent is one power law over the whole sweep;
+    :func:`~granpde.analysis.regimes.stress_exponents_by_regime` shows where
+    the sweep is two laws.
 
     Args:
         solutions: profiles with ``wall_stress``, or solution-like objects
@@ -257,13 +306,15 @@ def check_rate_independent_stress(solutions: Sequence = (), *, speeds=None, stre
     if speeds is None:
         speeds, stresses = stress_sweep(solutions)
     if np.unique(np.asarray(speeds, dtype=float)).size < 2:
-        return Verdict("rate_independent_stress", False, None, criterion,
+        return Verdict("rate_independent_stress", None, None, criterion,
                        "needs two or more wall speeds")
     fit = stress_exponent(speeds, stresses)
     if not fit.ok:
-        return Verdict("rate_independent_stress", False, None, criterion, fit.reason)
-    return Verdict("rate_independent_stress", abs(fit.value) < max_exponent, fit.value,
-                   criterion)
+        return _from_fit("rate_independent_stress", fit, criterion, ("no_data",))
+    low, high = fit.window
+    return _judged("rate_independent_stress", abs(fit.value) < max_exponent, fit.value,
+                   criterion, f"|n| = {abs(fit.value):.3g} >= {max_exponent:g} over "
+                   f"V = {low:.3g} to {high:.3g} m/s")
 
 
 def check_facts(solutions: Sequence) -> dict[str, Verdict]:

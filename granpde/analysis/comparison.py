@@ -4,13 +4,14 @@
 for every family, over a sweep of wall speeds, with fill and pressure
 confinement and with no-slip and Johnson-Jackson walls, and judges each
 family against the verified experimental facts (:mod:`granpde.experiments`).
-Figures and tables are made by :mod:`granpde.report`.
+Figures and tables are made by :mod:`granpde.analysis.report`; what the
+comparison solves and how to read it: :ref:`user-compare`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -33,12 +34,14 @@ class ComparisonSetup:
     A gap of 20 glass-bead diameters (d = 1 mm, rho_s = 2500 kg/m^3, e = 0.9)
     between cylinders of 50 and 70 mm, sheared by the inner one: the order of
     magnitude of the Couette cells of Bocquet, Losert et al. and of the
-    Chalmers cell (their exact geometry is not known here, physics.md §10).
+    Chalmers cell (their exact geometry is not known here,
+    :ref:`physics-experiments`).
     Fill 0.6 (closed cell; mu(I) with its dilatancy law needs a dense fill)
     or an outer-wall pressure of 1 kPa; wall speeds over three decades
     around 1 m/s. The wall study puts a Johnson-Jackson
     wall (specularity 0.5, wall restitution 0.9) at the sheared inner
-    cylinder, where the stress scale of physics.md §6.3 comes from; the outer
+    cylinder, where the stress scale of the dense-limit solution comes from
+    (:ref:`physics-jj-mechanism`); the outer
     wall stays no-slip and adiabatic.
     """
 
@@ -93,6 +96,33 @@ class ComparisonSetup:
         return out
 
 
+#: kinds of :class:`Failure`: the solver found no steady state, or the model has none
+FAILURE_KINDS = ("failed", "refused")
+
+
+@dataclass(frozen=True)
+class Failure:
+    """A speed of a sweep without a solution.
+
+    Attributes:
+        kind: ``"failed"`` (the steady solver stopped without converging) or
+            ``"refused"`` (the model has no state there, e.g. the mu(I)
+            dilatancy law gives nu <= 0).
+        message: the error message.
+    """
+
+    kind: str
+    message: str
+
+    def __post_init__(self):
+        if self.kind not in FAILURE_KINDS:
+            msg = f"unknown failure kind {self.kind!r}; known: {', '.join(FAILURE_KINDS)}"
+            raise ValueError(msg)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
 @dataclass
 class Sweep:
     """Solutions of one (family, confinement, walls) case over the wall speeds."""
@@ -101,7 +131,7 @@ class Sweep:
     confinement: str
     walls: str
     solutions: dict[float, object] = field(default_factory=dict)
-    failures: dict[float, str] = field(default_factory=dict)
+    failures: dict[float, Failure] = field(default_factory=dict)
 
     @property
     def speeds(self) -> list[float]:
@@ -140,13 +170,17 @@ def run_sweep(setup: ComparisonSetup, family: str, confinement: str, walls: str,
 _HALVINGS = 3
 
 
+def _failure(err: Exception) -> Failure:
+    return Failure("refused" if isinstance(err, MuICouetteError) else "failed", str(err))
+
+
 def _solve(setup, family, confinement, walls, speed, previous, previous_speed):
-    """(solution, None) or (None, the last error message)."""
+    """(solution, None) or (None, the :class:`Failure` of the last attempt)."""
     scene = setup.scene(family, speed, confinement, walls)
     try:
         return solve_couette(scene, initial=previous), None
     except (SteadyStateError, MuICouetteError) as err:
-        error = str(err)
+        error = _failure(err)
     if previous is None:
         return None, error
     path = np.geomspace(previous_speed, speed, 2 + 2**_HALVINGS - 1)[1:]
@@ -159,13 +193,20 @@ def _solve(setup, family, confinement, walls, speed, previous, previous_speed):
         try:
             return solve_couette(scene), None
         except (SteadyStateError, MuICouetteError):
-            return None, str(err)
+            return None, _failure(err)
     return state, None
 
 
 @dataclass
 class FamilySummary:
-    """What the comparison found for one family (no-slip walls, fill confinement)."""
+    """What the comparison found for one family.
+
+    The profile numbers (lengths, fluctuation exponent, regime fractions) and
+    facts 1, 3 and 4 are those of the closed cell (fill confinement) with no-slip
+    walls at the reference speed, fact 2 that of its sweep; ``stress_exponent`` and
+    ``regime_exponents`` are keyed by confinement (no-slip walls), and fact 5 is
+    judged in both confinements.
+    """
 
     family: str
     analysis: dict | None
@@ -175,6 +216,7 @@ class FamilySummary:
     stress_exponent: dict[str, float | None]
     fractions: dict[str, float] | None
     verdicts: dict[str, dict]
+    regime_exponents: dict[str, dict[str, dict]] = field(default_factory=dict)
 
 
 @dataclass
@@ -193,6 +235,41 @@ def _value(fit) -> float | None:
     return fit.value if fit is not None and fit.ok else None
 
 
+def _regime_text(fits: dict) -> str:
+    """'dense liquid n = 0.005 (0.01 to 0.316 m/s, 4 speeds), ...' of regime fits."""
+    parts = []
+    for name, fit in fits.items():
+        label = name.replace("_", " ")
+        if fit.ok:
+            lo, hi = fit.window
+            parts.append(f"{label} n = {fit.value:.3g} ({lo:.3g} to {hi:.3g} m/s, "
+                         f"{fit.points} speeds)")
+        else:
+            parts.append(f"{label}: {fit.points} speed, no fit")
+    return ", ".join(parts)
+
+
+def stress_verdict(sweep: Sweep) -> tuple[experiments.Verdict, dict]:
+    """Fact 5 on a sweep, and the stress exponents per regime of the sheared wall.
+
+    The verdict is on one power law over all solved speeds; a no or not-decided
+    answer adds, to its reason, the exponent of each wall regime (where the wall
+    changes regime over the sweep) and the number of speeds without a solution.
+    """
+    sols = [sweep.solutions[v] for v in sweep.speeds]
+    verdict = experiments.check_rate_independent_stress(sols)
+    fits = regimes.stress_exponents_by_regime(sols) if len(sols) >= 2 else {}
+    if verdict.reproduced is not True:
+        notes = [verdict.reason]
+        if len(fits) > 1:
+            notes.append("per wall regime: " + _regime_text(fits))
+        if sweep.failures:
+            notes.append(f"{len(sweep.failures)} of {len(sweep.failures) + len(sols)} "
+                         "speeds without a solution")
+        verdict = replace(verdict, reason="; ".join(notes))
+    return verdict, fits
+
+
 def summarize(setup: ComparisonSetup, sweeps: dict) -> tuple[dict, list[dict]]:
     """Per-family summaries and the wall-condition table of fact 5."""
     summaries = {}
@@ -202,17 +279,15 @@ def summarize(setup: ComparisonSetup, sweeps: dict) -> tuple[dict, list[dict]]:
             summaries[family] = FamilySummary(family, None, None, None, None, {}, None, {})
             continue
         ordered = main.ordered(setup.reference_speed)
-        ref = ordered[0]
-        analysis = regimes.analyze(ref)
-        exponents = {}
-        for conf in CONFINEMENTS:
-            v, tau = sweeps[(family, conf, "no_slip")].stresses()
-            exponents[conf] = _value(regimes.stress_exponent(v, tau)) if v.size >= 2 else None
+        analysis = regimes.analyze(ordered[0])
         verdicts = experiments.check_facts(ordered)
-        pressure_sweep = sweeps[(family, "pressure", "no_slip")]
-        if len(pressure_sweep.solutions) >= 2:  # fact 5 in the confinement that allows it
-            verdicts["rate_independent_stress_pressure"] = (
-                experiments.check_rate_independent_stress(list(pressure_sweep.solutions.values())))
+        exponents, by_regime = {}, {}
+        for conf in CONFINEMENTS:
+            verdict, fits = stress_verdict(sweeps[(family, conf, "no_slip")])
+            exponents[conf] = verdict.value
+            by_regime[conf] = {name: fit.as_dict() for name, fit in fits.items()}
+            verdicts["rate_independent_stress" + ("" if conf == "fill" else "_pressure")] = (
+                verdict)
         summaries[family] = FamilySummary(
             family=family,
             analysis=analysis.as_dict(),
@@ -222,15 +297,19 @@ def summarize(setup: ComparisonSetup, sweeps: dict) -> tuple[dict, list[dict]]:
             stress_exponent=exponents,
             fractions=dict(analysis.fractions),
             verdicts={k: v.as_dict() for k, v in verdicts.items()},
+            regime_exponents=by_regime,
         )
     wall_table = []
     for (family, conf, walls), sweep in sorted(sweeps.items()):
-        verdict = experiments.check_rate_independent_stress(list(sweep.solutions.values()))
+        verdict, fits = stress_verdict(sweep)
         wall_table.append({"family": family, "confinement": conf, "walls": walls,
                            "stress_exponent": verdict.value,
                            "reproduces_fact_5": verdict.reproduced,
+                           "answer": verdict.answer, "reason": verdict.reason,
+                           "regime_exponents": {k: f.value for k, f in fits.items()},
                            "solved_speeds": len(sweep.solutions),
-                           "failed_speeds": len(sweep.failures)})
+                           "failed_speeds": len(sweep.failures),
+                           "failures": {str(v): f.as_dict() for v, f in sweep.failures.items()}})
     return summaries, wall_table
 
 

@@ -215,26 +215,50 @@ class MuICouetteSolution:
         }
 
 
+#: a pressure profile within this relative spread of its mean is uniform to round-off
+#: (fill confinement without the centrifugal term): :func:`plot_solution` then draws p/p̄ - 1
+UNIFORM_PRESSURE = 1e-9
+
+
 def plot_solution(sol, path=None):
-    """Profiles of u/V, sqrt(T)/V, nu and p against distance from the inner wall in d."""
+    """Profiles of u/V, sqrt(T)/V (log), nu and p against distance from the inner wall in d.
+
+    A pressure uniform to round-off (relative spread below :data:`UNIFORM_PRESSURE`) is
+    drawn as p/p̄ - 1, with p̄ and "uniform to round-off" on its axis, so round-off is not
+    mistaken for a profile. The figure goes through ``_save_figure`` when ``path`` is given.
+    """
     import matplotlib.pyplot as plt
 
     v = sol.scene.speed_scale
-    panels = [(sol.u_theta / v, r"$u_\theta/V$")]
+    panels = [(sol.u_theta / v, r"$u_\theta/V$", "linear")]
     if sol.temperature is not None:
-        panels.append((np.sqrt(sol.temperature) / v, r"$\sqrt{T}/V$"))
-    panels += [(sol.nu, r"$\nu$"), (sol.pressure, r"$p$ [Pa]")]
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.3 * len(panels), 3.4),
+        panels.append((np.sqrt(sol.temperature) / v, r"$\sqrt{T}/V$", "log"))
+    p = np.asarray(sol.pressure, dtype=float)
+    mean = float(np.mean(p))
+    if mean > 0 and np.max(np.abs(p / mean - 1.0)) < UNIFORM_PRESSURE:
+        label = rf"$p/\bar p - 1$, uniform to round-off ($\bar p$ = {mean:.4g} Pa)"
+        panels.append((sol.nu, r"$\nu$", "linear"))
+        panels.append((p / mean - 1.0, label, "linear"))
+    else:
+        panels += [(sol.nu, r"$\nu$", "linear"), (p, r"$p$ [Pa]", "linear")]
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.4 * len(panels), 3.5),
                              constrained_layout=True)
-    for ax, (y, label) in zip(axes, panels, strict=True):
+    for ax, (y, label, scale) in zip(axes, panels, strict=True):
         ax.plot(sol.distance, y)
         ax.set_xlabel("distance from inner wall [d]")
-        ax.set_ylabel(label)
-        ax.ticklabel_format(axis="y", useOffset=False)
+        ax.set_ylabel(label, fontsize=9 if len(label) > 30 else None)
+        ax.set_yscale(scale)
+        if scale == "linear":
+            ax.ticklabel_format(axis="y", useOffset=False)
     fig.suptitle(f"Couette cell, {sol.scene.model.family}, V = {v:g} m/s")
     if path is not None:
-        fig.savefig(path, dpi=120)
+        _save_figure(fig, path)
     return fig
+
+
+def _save_figure(fig, path) -> None:
+    """Write a figure of this module (the one place it writes files)."""
+    fig.savefig(path, dpi=120)
 
 
 def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSEST,

@@ -21,7 +21,12 @@ Three kinds of result:
   over a sweep (:func:`stress_exponent`).
 
 Every fit returns a :class:`Fit` whose ``value`` is ``None`` (with a
-``reason``) when it cannot be made, so results serialise to JSON without NaN.
+``reason`` and a ``failure`` category from :data:`FAILURES`) when it cannot be
+made, so results serialise to JSON without NaN.
+
+The stress-rate exponent of a sweep can also be fitted per regime of the
+sheared wall (:func:`stress_exponents_by_regime`): a curve that is flat in one
+regime and Bagnold in the next is not one power law.
 """
 
 from __future__ import annotations
@@ -39,6 +44,11 @@ QUASI_STATIC, DENSE_LIQUID, GAS_LIKE = range(3)
 #: quantities :func:`decay_length` fits
 DECAY_QUANTITIES = ("velocity", "shear_rate", "fluctuation")
 GEOMETRIES = ("cylindrical", "planar")
+#: why a fit could not be made (:attr:`Fit.failure`): the data are missing or too few
+#: (``"no_data"``), the profile is not resolved by the grid (``"unresolved"``), the tail
+#: spans fewer decay lengths than required (``"short_window"``), or the data contradict the
+#: law (``"no_decay"``: the profile does not fall off)
+FAILURES = ("no_data", "unresolved", "short_window", "no_decay")
 
 
 @dataclass(frozen=True)
@@ -303,6 +313,10 @@ class Fit:
         points: number of points in the fit.
         intercept: fitted a.
         reason: why ``value`` (or ``stderr``) is missing; ``None`` otherwise.
+        failure: category of a missing ``value`` (one of :data:`FAILURES`);
+            ``None`` when ``value`` is set.
+        provisional: for a ``"short_window"`` refusal, the decay length the
+            window gave before it was refused (for reports only); else ``None``.
     """
 
     kind: str
@@ -316,6 +330,13 @@ class Fit:
     points: int = 0
     intercept: float | None = None
     reason: str | None = None
+    failure: str | None = None
+    provisional: float | None = None
+
+    def __post_init__(self):
+        if self.failure is not None and self.failure not in FAILURES:
+            msg = f"unknown fit failure {self.failure!r}; known: {', '.join(FAILURES)}"
+            raise ValueError(msg)
 
     @property
     def ok(self) -> bool:
@@ -367,7 +388,8 @@ def _decay_from_line(line: _Line, quantity: str, window, confidence: float) -> F
                 intercept=line.intercept)
     b = line.slope
     if not b < 0.0:
-        return Fit(**base, reason=f"{quantity} does not decay in the window (slope {b:.3g})")
+        return Fit(**base, reason=f"{quantity} does not decay in the window (slope {b:.3g})",
+                   failure="no_decay")
     value = -1.0 / b
     if line.slope_stderr is None:
         return Fit(**base, value=value, reason="two points: no uncertainty estimate")
@@ -377,20 +399,20 @@ def _decay_from_line(line: _Line, quantity: str, window, confidence: float) -> F
 
 
 def _auto_window(q: np.ndarray, start: float, stop: float, quantity: str):
-    """Indices of the tail where stop <= q/q[0] <= start, or a reason string."""
+    """Indices of the tail where stop <= q/q[0] <= start, or (reason, failure)."""
     if not (q[0] > 0 and math.isfinite(q[0])):
-        return f"{quantity} has no positive wall value"
+        return f"{quantity} has no positive wall value", "no_data"
     with np.errstate(invalid="ignore"):
         ratio = q / q[0]
     below = np.flatnonzero(ratio <= start)
     if below.size == 0:
         return (f"{quantity} falls only to {np.nanmin(ratio):.3g} of its wall value, "
-                f"not to start = {start:g}")
+                f"not to start = {start:g}"), "no_decay"
     i0 = i1 = int(below[0])
     while i1 + 1 < q.size and stop <= ratio[i1 + 1] <= start:
         i1 += 1
     if ratio[i0] < stop:
-        return f"{quantity} drops past stop = {stop:g} within one cell"
+        return f"{quantity} drops past stop = {stop:g} within one cell", "unresolved"
     return np.arange(i0, i1 + 1)
 
 
@@ -459,20 +481,25 @@ def fit_decay_length(
             idx = np.flatnonzero((x >= lo) & (x <= hi) & (q > 0) & np.isfinite(q))
     else:
         idx = _auto_window(q, start, stop, quantity)
-        if isinstance(idx, str):
-            return Fit("decay_length", quantity, confidence=confidence, reason=idx)
+        if isinstance(idx, tuple):
+            return Fit("decay_length", quantity, confidence=confidence, reason=idx[0],
+                       failure=idx[1])
 
     def fit(sel: np.ndarray) -> Fit:
         if sel.size < min_points:
             return Fit("decay_length", quantity, confidence=confidence, points=int(sel.size),
-                       reason=f"{sel.size} points in the window, fewer than {min_points}")
+                       reason=f"{sel.size} points in the window, fewer than {min_points}",
+                       failure="unresolved")
         span = (float(x[sel[0]]), float(x[sel[-1]]))
         out = _decay_from_line(_line(x[sel], np.log(q[sel]), confidence), quantity, span,
                                confidence)
         if out.ok and span[1] - span[0] < min_span * out.value:
-            return replace(out, value=None, stderr=None, interval=None, reason=(
-                f"the window spans {(span[1] - span[0]) / out.value:.3g} decay lengths, "
-                f"fewer than min_span = {min_span:g}"))
+            return replace(out, value=None, stderr=None, interval=None, failure="short_window",
+                           provisional=out.value, reason=(
+                               f"the fitting window of {quantity} ({span[0]:.3g} to "
+                               f"{span[1]:.3g}) spans {(span[1] - span[0]) / out.value:.3g} "
+                               f"decay lengths of {out.value:.3g}, fewer than the "
+                               f"{min_span:g} required (min_span)"))
         return out
 
     result = fit(idx)
@@ -510,9 +537,10 @@ def fit_power_law(x, y, *, confidence: float = 0.95, min_points: int = 2,
     n = int(xs.size)
     base = dict(kind="power_law", quantity=quantity, confidence=confidence, points=n)
     if n < max(min_points, 2):
-        return Fit(**base, reason=f"{n} usable points, fewer than {max(min_points, 2)}")
+        return Fit(**base, reason=f"{n} usable points, fewer than {max(min_points, 2)}",
+                   failure="no_data")
     if np.ptp(np.log(xs)) == 0.0:
-        return Fit(**base, reason="all x values are equal")
+        return Fit(**base, reason="all x values are equal", failure="no_data")
     line = _line(np.log(xs), np.log(ys), confidence)
     base.update(value=line.slope, intercept=line.intercept, r_squared=line.r_squared,
                 window=(float(xs.min()), float(xs.max())))
@@ -540,7 +568,8 @@ def decay_length(solution, quantity: str = "velocity", *, far_margin: float = 2.
     prof = as_profile(solution)
     q = prof.quantity(quantity)
     if q is None:
-        return Fit("decay_length", _QUANTITY_LABELS[quantity], reason=_NO_TEMPERATURE)
+        return Fit("decay_length", _QUANTITY_LABELS[quantity], reason=_NO_TEMPERATURE,
+                   failure="no_data")
     return fit_decay_length(prof.distance, q, far_margin=far_margin,
                             end=prof.extent, quantity=_QUANTITY_LABELS[quantity], **options)
 
@@ -559,7 +588,7 @@ def fluctuation_exponent(solution, *, window: tuple[float, float] | None = None,
     g, w = np.abs(prof.shear_rate), prof.fluctuation
     if w is None:
         return Fit("power_law", "sqrt(T) vs |shear rate|", confidence=confidence,
-                   reason=_NO_TEMPERATURE)
+                   reason=_NO_TEMPERATURE, failure="no_data")
     if window is not None:
         keep = (prof.distance >= window[0]) & (prof.distance <= window[1])
         g, w = g[keep], w[keep]
@@ -590,6 +619,53 @@ def stress_exponent(speeds: Sequence[float], stresses: Sequence[float], *,
     """
     return fit_power_law(speeds, stresses, confidence=confidence,
                          quantity="shear stress vs wall speed")
+
+
+def wall_regime(solution, thresholds: RegimeThresholds | None = None) -> str:
+    """Regime (a name of :data:`REGIMES`) of the cell next to the sheared wall.
+
+    Args:
+        solution: a :class:`Profile` (with ``nu`` and ``pressure``) or a solution-like object.
+        thresholds: regime boundaries; default :class:`RegimeThresholds()`.
+    """
+    prof = as_profile(solution)
+    if prof.nu is None:
+        msg = "the wall regime needs the solids-fraction profile nu"
+        raise ValueError(msg)
+    code = classify(prof.inertial_number()[:1], prof.nu[:1], thresholds)[0]
+    return REGIMES[int(code)]
+
+
+def stress_exponents_by_regime(solutions: Iterable, *,
+                               thresholds: RegimeThresholds | None = None,
+                               confidence: float = 0.95) -> dict[str, Fit]:
+    r"""Exponent n of :math:`\tau\propto V^n` fitted separately in each regime of the sheared wall.
+
+    The wall stress is set by the material at the sheared wall, so the speeds of a
+    sweep are grouped by the regime of that cell (:func:`wall_regime`) and each group
+    gets its own power law. A sweep that is rate independent while the wall is
+    dense-liquid and Bagnold once it is gas-like is two laws, not one mean exponent.
+
+    Args:
+        solutions: profiles (with ``nu``, ``pressure`` and ``wall_stress``) or
+            solution-like objects of a sweep.
+        thresholds: regime boundaries; default :class:`RegimeThresholds()`.
+        confidence: level of the confidence intervals.
+
+    Returns:
+        One :class:`Fit` per regime that occurs, in the order of :data:`REGIMES`;
+        ``window`` is the speed range of the group. A regime met at a single speed
+        gets a fit without value (``failure = "no_data"``).
+    """
+    profs = [as_profile(s) for s in solutions]
+    speeds, stresses = stress_sweep(profs)
+    names = np.array([wall_regime(p, thresholds) for p in profs])
+    out = {}
+    for name in REGIMES:
+        keep = names == name
+        if keep.any():
+            out[name] = stress_exponent(speeds[keep], stresses[keep], confidence=confidence)
+    return out
 
 
 def _finite_list(values: np.ndarray) -> list:

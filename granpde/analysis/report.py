@@ -1,4 +1,10 @@
-"""Figures and tables of the comparison (:mod:`granpde.analysis.comparison`)."""
+"""Tables and files of the comparison (:mod:`granpde.analysis.comparison`).
+
+:func:`summary_text` is what ``granpde compare`` prints; :func:`write_report`
+writes it with the figures of :mod:`granpde.analysis.figures`, ``summary.csv``
+and ``summary.json``. Every verdict that is not a yes carries its reason, and
+every number says which confinement and walls it comes from.
+"""
 
 from __future__ import annotations
 
@@ -6,173 +12,45 @@ import csv
 import io as _io
 from pathlib import Path
 
-import numpy as np
-
 from .. import experiments
 from ..io import write_json
 from . import regimes
 from .comparison import CONFINEMENTS, ComparisonResult
+from .figures import (
+    COLOURS,
+    LABELS,
+    REGIME_TEXT,
+    plot_fluctuations,
+    plot_profiles,
+    plot_regimes,
+    plot_stress,
+    plot_walls,
+)
 
-COLOURS = {"ktgf": "C0", "ktgf_friction": "C1", "divergence": "C2", "mu_i": "C3"}
-LABELS = {"ktgf": "KTGF", "ktgf_friction": "KTGF + friction", "divergence": "viscosity divergence",
-          "mu_i": r"$\mu(I)$"}
+__all__ = [
+    "COLOURS",
+    "FACT_COLUMNS",
+    "LABELS",
+    "plot_fluctuations",
+    "plot_profiles",
+    "plot_regimes",
+    "plot_stress",
+    "plot_walls",
+    "summary_rows",
+    "summary_text",
+    "write_report",
+]
+
 FACT_COLUMNS = ("shear_band", "rate_independent_profile", "exponential_fluctuations",
                 "fluctuation_power_law", "rate_independent_stress",
                 "rate_independent_stress_pressure")
-
-
-def _plt():
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def plot_profiles(result: ComparisonResult, path):
-    """u/V, sqrt(T)/V and nu against distance [d] at the reference speed (fill, no slip)."""
-    plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), constrained_layout=True)
-    for family in result.setup.families:
-        sol = result.reference(family)
-        if sol is None:
-            continue
-        v = sol.scene.speed_scale
-        kw = {"color": COLOURS[family], "label": LABELS[family]}
-        axes[0].plot(sol.distance, sol.u_theta / v, **kw)
-        if sol.temperature is not None:
-            axes[1].plot(sol.distance, np.sqrt(sol.temperature) / v, **kw)
-        axes[2].plot(sol.distance, sol.nu, **kw)
-    for ax, label in zip(axes, (r"$u_\theta/V$", r"$\sqrt{T}/V$", r"$\nu$"), strict=True):
-        ax.set_xlabel("distance from the moving wall [d]")
-        ax.set_ylabel(label)
-    axes[1].set_yscale("log")
-    axes[0].legend(fontsize=8)
-    s = result.setup
-    fig.suptitle(f"Couette cell, fill {s.fill:g}, no-slip adiabatic walls, "
-                 f"V = {s.reference_speed:g} m/s")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def plot_stress(result: ComparisonResult, path):
-    """Inner-wall shear stress against wall speed (log-log) for fill and pressure confinement."""
-    plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
-    for ax, conf in zip(axes, CONFINEMENTS, strict=True):
-        ref_tau = []
-        for family in result.setup.families:
-            for walls, style in (("no_slip", "-o"), ("johnson_jackson", "--s")):
-                sweep = result.sweeps.get((family, conf, walls))
-                if sweep is None or len(sweep.solutions) < 1:
-                    continue
-                v, tau = sweep.stresses()
-                ax.loglog(v, tau, style, color=COLOURS[family], ms=4,
-                          label=f"{LABELS[family]}, {walls.replace('_', ' ')}")
-                ref_tau.append(tau[np.argmin(np.abs(np.log(v)))])
-        speeds = np.array(sorted(result.setup.speeds))
-        if ref_tau:
-            mid = float(np.exp(np.mean(np.log(ref_tau))))
-            ax.loglog(speeds, mid * speeds**2, ":", color="grey", label="Bagnold, slope 2")
-            ax.loglog(speeds, mid * np.ones_like(speeds), "-.", color="grey",
-                      label="rate independent, slope 0")
-        ax.set_xlabel("inner wall speed V [m/s]")
-        ax.set_ylabel(r"shear stress at the inner wall $|\tau_{r\theta}|$ [Pa]")
-        what = (f"fill {result.setup.fill:g}" if conf == "fill"
-                else f"pressure {result.setup.pressure:g} Pa")
-        ax.set_title(f"{conf} confinement ({what})")
-    axes[1].legend(fontsize=7, loc="best")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def plot_fluctuations(result: ComparisonResult, path):
-    """delta V = sqrt(T) against the local shear rate (log-log), with the measured exponent."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(5.8, 4.4), constrained_layout=True)
-    anchor = None
-    for family in result.setup.families:
-        sol = result.reference(family)
-        if sol is None or sol.temperature is None:
-            continue
-        rate, dv = np.abs(sol.shear_rate), np.sqrt(sol.temperature)
-        keep = rate > 0
-        ax.loglog(rate[keep], dv[keep], ".", ms=4, color=COLOURS[family], label=LABELS[family])
-        if anchor is None or family == "divergence":  # the band passes through the model
-            anchor = (float(np.median(rate[keep])), float(np.median(dv[keep])))
-    if anchor is not None:
-        x = np.geomspace(*ax.get_xlim(), 50)
-        m = experiments.FACTS_BY_ID["fluctuation_power_law"].measured
-        lo = anchor[1] * (x / anchor[0]) ** (m.value - m.uncertainty)
-        hi = anchor[1] * (x / anchor[0]) ** (m.value + m.uncertainty)
-        ax.fill_between(x, np.minimum(lo, hi), np.maximum(lo, hi), color="grey", alpha=0.25,
-                        label=rf"measured exponent {m.value:g} $\pm$ {m.uncertainty:g}")
-    ax.set_xlabel(r"local shear rate $|\dot\gamma|$ [1/s]")
-    ax.set_ylabel(r"$\delta V = \sqrt{T}$ [m/s]")
-    ax.set_title(f"fluctuations vs shear rate, V = {result.setup.reference_speed:g} m/s")
-    ax.legend(fontsize=8)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def plot_regimes(result: ComparisonResult, path, confinement: str = "pressure"):
-    """Regime of every cell against wall speed, one panel per family."""
-    plt = _plt()
-    from matplotlib.colors import ListedColormap
-
-    families = result.setup.families
-    fig, axes = plt.subplots(1, len(families), figsize=(3.4 * len(families), 3.8),
-                             constrained_layout=True, sharey=True)
-    cmap = ListedColormap(["#4c72b0", "#55a868", "#c44e52"])
-    mesh = None
-    for ax, family in zip(np.atleast_1d(axes), families, strict=True):
-        sweep = result.sweeps[(family, confinement, "no_slip")]
-        ax.set_title(LABELS[family])
-        ax.set_xlabel("distance from the moving wall [d]")
-        if len(sweep.solutions) < 1:
-            continue
-        speeds = sweep.speeds
-        codes = []
-        for v in speeds:
-            prof = regimes.as_profile(sweep.solutions[v])
-            codes.append(regimes.classify(prof.inertial_number(), prof.nu))
-        x = regimes.as_profile(sweep.solutions[speeds[0]]).distance
-        edges_v = np.sqrt(np.array(speeds[:-1]) * np.array(speeds[1:])) if len(speeds) > 1 else []
-        v_edges = np.concatenate([[speeds[0] / 1.8], edges_v, [speeds[-1] * 1.8]])
-        dx = x[1] - x[0]
-        x_edges = np.concatenate([x - dx / 2, [x[-1] + dx / 2]])
-        mesh = ax.pcolormesh(x_edges, v_edges, np.array(codes), cmap=cmap, vmin=-0.5, vmax=2.5)
-        ax.set_yscale("log")
-    np.atleast_1d(axes)[0].set_ylabel("inner wall speed V [m/s]")
-    if mesh is not None:
-        bar = fig.colorbar(mesh, ax=axes, ticks=[0, 1, 2])
-        bar.ax.set_yticklabels([r.replace("_", " ") for r in regimes.REGIMES])
-    th = regimes.RegimeThresholds()
-    fig.suptitle(f"regimes ({confinement} confinement): quasi-static I < {th.quasi_static:g}, "
-                 f"gas-like I >= {th.gas:g} or nu < {th.nu_dilute:g}")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def plot_walls(result: ComparisonResult, path):
-    """Stress-rate exponent per family for each wall condition and confinement (fact 5)."""
-    plt = _plt()
-    rows = [r for r in result.wall_table if r["stress_exponent"] is not None]
-    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
-    labels = [f"{LABELS[r['family']]}\n{r['confinement']}, {r['walls'].replace('_', ' ')}"
-              for r in rows]
-    values = [r["stress_exponent"] for r in rows]
-    ax.barh(range(len(rows)), values, color=[COLOURS[r["family"]] for r in rows])
-    ax.set_yticks(range(len(rows)), labels, fontsize=6)
-    cut = experiments.check_rate_independent_stress(speeds=[1, 2], stresses=[1, 1]).criterion
-    for x, style in ((0.0, "-"), (2.0, ":")):
-        ax.axvline(x, color="grey", ls=style)
-    ax.axvspan(-0.2, 0.2, color="grey", alpha=0.2, label=f"fact 5 reproduced ({cut})")
-    ax.set_xlabel(r"stress-rate exponent n, $\tau \propto V^n$")
-    ax.legend(fontsize=7, loc="lower right")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+#: column titles of :data:`FACT_COLUMNS`
+FACT_TITLES = ("fact 1", "fact 2", "fact 3", "fact 4", "fact 5", "5 (pressure)")
 
 
 def summary_rows(result: ComparisonResult) -> list[dict]:
+    """One flat row per family: the numbers of the summary table, each fact's answer
+    (``"yes"``, ``"no"``, ``"not decided"``), the value that decides it and its reason."""
     rows = []
     for family, s in result.summaries.items():
         row = {
@@ -187,8 +65,9 @@ def summary_rows(result: ComparisonResult) -> list[dict]:
             row[f"fraction_{name}"] = None if s.fractions is None else s.fractions.get(name)
         for fact in FACT_COLUMNS:
             v = s.verdicts.get(fact)
-            row[f"{fact}"] = None if v is None else v["reproduced"]
+            row[fact] = None if v is None else v["answer"]
             row[f"{fact}_value"] = None if v is None else v["value"]
+            row[f"{fact}_reason"] = None if v is None else v["reason"]
         rows.append(row)
     return rows
 
@@ -203,8 +82,71 @@ def _cell(value) -> str:
     return str(value)
 
 
+def _where(result: ComparisonResult) -> str:
+    s = result.setup
+    return (f"closed cell (mean fill {s.fill:g}), no-slip adiabatic walls, "
+            f"V = {s.reference_speed:g} m/s")
+
+
+def _regime_cell(fit: dict | None) -> str:
+    if fit is None:
+        return "-"
+    if fit["value"] is None:
+        return f"{fit['points']} speed: no fit"
+    lo, hi = fit["window"]
+    return f"{fit['value']:.3g} ({lo:.3g}-{hi:.3g} m/s, {fit['points']})"
+
+
+def _write_regime_exponents(out, result: ComparisonResult) -> None:
+    out.write("\nstress-rate exponent n of tau ~ V^n (no-slip walls): one fit over all solved "
+              "speeds,\nand one per regime of the cell at the moving wall (speed range, number "
+              "of speeds):\n")
+    names = regimes.REGIMES
+    out.write(f"{'family':>16s} {'confinement':>11s} {'all speeds':>10s}"
+              + "".join(f"{REGIME_TEXT[n]:>27s}" for n in names) + "\n")
+    for family, s in result.summaries.items():
+        for conf in CONFINEMENTS:
+            fits = s.regime_exponents.get(conf, {})
+            note = "  one regime: the single fit stands" if len(fits) == 1 else ""
+            out.write(f"{family:>16s} {conf:>11s} {_cell(s.stress_exponent.get(conf)):>10s}"
+                      + "".join(f"{_regime_cell(fits.get(n)):>27s}" for n in names)
+                      + note + "\n")
+
+
+def _write_verdicts(out, result: ComparisonResult, rows: list[dict]) -> None:
+    out.write("\nexperimental facts (answer, with the number that decides it in brackets):\n")
+    for fact in experiments.FACTS:
+        out.write(f"  {fact.number}. {fact.statement}\n")
+    out.write(f"  facts 1-4 and the fractions above: {_where(result)}; fact 2 and fact 5 over "
+              "the speed sweep;\n  '5 (pressure)': fact 5 with the pressure imposed at the "
+              f"outer wall ({result.setup.pressure:g} Pa)\n")
+    out.write(f"{'':>16s}" + "".join(f"{t:>19s}" for t in FACT_TITLES) + "\n")
+    for row in rows:
+        cells = [f"{_cell(row[f])} ({_cell(row[f + '_value'])})" for f in FACT_COLUMNS]
+        out.write(f"{row['family']:>16s}" + "".join(f"{c:>19s}" for c in cells) + "\n")
+    out.write("\nwhy not yes:\n")
+    for row in rows:
+        for fact, title in zip(FACT_COLUMNS, FACT_TITLES, strict=True):
+            if row[f"{fact}_reason"]:
+                out.write(f"  {row['family']}, {title}, {row[fact]}: {row[fact + '_reason']}\n")
+
+
+def _write_walls(out, result: ComparisonResult) -> None:
+    out.write("\nwall conditions and fact 5 (stress-rate exponent n over the solved speeds, "
+              "reproduced if |n| < 0.2):\n")
+    for r in result.wall_table:
+        total = r["solved_speeds"] + r["failed_speeds"]
+        out.write(f"  {r['family']:>14s} {r['confinement']:>9s} {r['walls']:>16s}  "
+                  f"n = {_cell(r['stress_exponent']):>7s}  {r['answer']:>11s}"
+                  f"  ({r['solved_speeds']} of {total} speeds solved)\n")
+        for speed, failure in sorted(r["failures"].items(), key=lambda kv: float(kv[0])):
+            message = failure["message"].split("; history")[0]
+            out.write(f"  {'':>14s}   no solution at V = {float(speed):.3g} m/s "
+                      f"({failure['kind']}): {message}\n")
+
+
 def summary_text(result: ComparisonResult) -> str:
-    """The summary table as aligned text (what ``granpde compare`` prints)."""
+    """The summary tables as aligned text (what ``granpde compare`` prints)."""
     out = _io.StringIO()
     cols = [("family", "family"), ("l_u [d]", "velocity_length_d"),
             ("l_T [d]", "temperature_length_d"), ("dV~g^n", "fluctuation_exponent"),
@@ -212,55 +154,52 @@ def summary_text(result: ComparisonResult) -> str:
             ("static", "fraction_quasi_static"), ("liquid", "fraction_dense_liquid"),
             ("gas", "fraction_gas_like")]
     rows = summary_rows(result)
+    out.write(f"lengths, dV exponent and regime fractions: {_where(result)};\n"
+              "n fill, n press: stress-rate exponents over the speed sweep, closed cell and "
+              f"pressure {result.setup.pressure:g} Pa (no-slip walls)\n")
     out.write("  ".join(f"{h:>14s}" if i == 0 else f"{h:>9s}" for i, (h, _) in enumerate(cols))
               + "\n")
     for row in rows:
         out.write("  ".join(f"{_cell(row[k]):>14s}" if i == 0 else f"{_cell(row[k]):>9s}"
                             for i, (_, k) in enumerate(cols)) + "\n")
-    out.write("\nexperimental facts (value that decides in brackets):\n")
-    for fact in experiments.FACTS:
-        out.write(f"  {fact.number}. {fact.statement}\n")
-    facts = FACT_COLUMNS
-    out.write(f"{'':>16s}" + "".join(f"{'fact ' + str(i + 1):>17s}" for i in range(5))
-              + f"{'5 (pressure)':>17s}\n")
-    for row in rows:
-        cells = [f"{_cell(row[f])} ({_cell(row[f + '_value'])})" for f in facts]
-        out.write(f"{row['family']:>16s}" + "".join(f"{c:>17s}" for c in cells) + "\n")
-    out.write("\nwall conditions and fact 5 (stress-rate exponent n, reproduced if |n| < 0.2):\n")
-    for r in result.wall_table:
-        out.write(f"  {r['family']:>14s} {r['confinement']:>9s} {r['walls']:>16s}  "
-                  f"n = {_cell(r['stress_exponent']):>7s}  {_cell(r['reproduces_fact_5']):>3s}"
-                  f"  ({r['solved_speeds']} speeds solved, {r['failed_speeds']} failed)\n")
+    _write_regime_exponents(out, result)
+    _write_verdicts(out, result, rows)
+    _write_walls(out, result)
     return out.getvalue()
 
 
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    with tmp.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows([{k: ("" if v is None else v) for k, v in r.items()} for r in rows])
+    tmp.replace(path)
+
+
 def write_report(result: ComparisonResult, out_dir) -> list[Path]:
-    """Write the figures, summary.csv and summary.json into ``out_dir``."""
+    """Write the figures, summary.csv, summary.json and summary.txt into ``out_dir``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {
+    plots = {
         "profiles.png": plot_profiles, "stress_vs_speed.png": plot_stress,
         "fluctuations.png": plot_fluctuations, "regime_map.png": plot_regimes,
         "walls.png": plot_walls,
     }
     written = []
-    for name, plot in paths.items():
+    for name, plot in plots.items():
         plot(result, out / name)
         written.append(out / name)
     rows = summary_rows(result)
-    tmp = out / ".summary.csv.tmp"
-    with tmp.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows([{k: ("" if v is None else v) for k, v in r.items()} for r in rows])
-    tmp.replace(out / "summary.csv")
-    failures = {"/".join(k): {str(v): e for v, e in s.failures.items()}
+    _write_csv(out / "summary.csv", rows)
+    failures = {"/".join(k): {str(v): f.as_dict() for v, f in s.failures.items()}
                 for k, s in result.sweeps.items() if s.failures}
     write_json(out / "summary.json", {
         "setup": result.setup.describe(),
         "facts": [{"id": f.id, "number": f.number, "statement": f.statement,
                    "citation": f.citation, "provenance": f.provenance} for f in experiments.FACTS],
         "families": {f: {"summary": r, "verdicts": result.summaries[f].verdicts,
+                         "regime_exponents": result.summaries[f].regime_exponents,
                          "analysis": result.summaries[f].analysis}
                      for f, r in zip(result.summaries, rows, strict=True)},
         "walls": result.wall_table,
