@@ -18,7 +18,7 @@ g0 = (1 - nu/nu_max)^(-2.5 nu_max) (Lun-Savage); F_mu ~ g0^beta (form B2);
 homogeneous shear with eps = nu_max - nu: T* ~ eps^(1-beta), p* ~ eps^-beta,
 tau* ~ eps^(-(3 beta - 1)/2), mu_eff ~ eps^(-(beta - 1)/2).
 
-Expected runtime: ~10 s on 2 cores.
+Expected runtime: ~20 s on 2 cores.
 
 Reference: granpde physics reference, :ref:`physics-radial` (g0),
 :ref:`physics-divergence-model`, :ref:`physics-packing`; Bocquet et al., PRE 65, 011307 (2001).

@@ -17,7 +17,7 @@ F_mu^(3/2)/F_gamma^(1/2), p/(rho_s d^2 gamma_dot^2) = F_p F_mu/F_gamma,
 mu_eff = sqrt(F_mu F_gamma)/F_p; with friction tau = Bagnold + p_f sin(phi) and
 gamma_x = sqrt(p_f sin(phi) / (rho_s d^2 tau*)).
 
-Expected runtime: ~5 s on 2 cores.
+Expected runtime: ~10 s on 2 cores.
 
 Reference: granpde physics reference, :ref:`physics-homogeneous-shear` (table for
 e = 0.9, dense limits, friction crossover);

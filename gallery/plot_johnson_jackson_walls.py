@@ -18,7 +18,7 @@ pi sqrt(3) (1 - e_w^2) rho_s nu g0 T^(3/2) / (4 nu_max). For phi' -> 0 the wall 
 drags the grains (u_sl -> V); the heat input ~ phi' sqrt(T) V^2 balances losses
 ~ T^(3/2), so T_w ~ phi' V^2 and tau_w ~ phi' sqrt(T_w) V ~ phi'^(3/2) V^2.
 
-Expected runtime: ~30 s on 2 cores.
+Expected runtime: ~40 s on 2 cores.
 
 Reference: Johnson & Jackson, J. Fluid Mech. 176, 67 (1987); granpde physics reference,
 :ref:`physics-walls` and :ref:`physics-jj-mechanism` (sketch: JJ walls and a

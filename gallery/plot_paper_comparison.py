@@ -19,7 +19,7 @@ Equations: tau = rho_s d^2 gamma_dot^2 F_mu^(3/2) F_gamma^(-1/2) (Bagnold,
 V(y) ~ exp(-(2 beta - 1) y / l) with l = d sqrt(2 F_kappa / F_gamma)
 (:ref:`physics-divergence-exponent`, :ref:`physics-dense-limit`).
 
-Expected runtime: ~30 s on 2 cores.
+Expected runtime: ~25 s on 2 cores.
 
 Reference: Powder Technol. (2014), see :ref:`physics-seed-paper`; Bocquet et al., PRE 65,
 011307 (2001); granpde physics reference, :ref:`physics-models`.
@@ -144,5 +144,5 @@ print(f"KTGF+friction exponents: n = {n_low:.4f} at low speed, {n_high:.3f} at h
 print(f"divergence: l_u = {l_u:.3f} d, l_T = {l_t:.3f} d, l_T/l_u = {l_t / l_u:.3f} "
       f"(2 beta - 1 = {2 * BETA - 1:g}), dV exponent {n_dv:.3f} (1/(2 beta - 1) = 0.4)")
 print("divergence vs the experimental facts: "
-      + ", ".join(f"{k} {'yes' if v.reproduced else 'no'}" for k, v in verdicts.items()))
+      + ", ".join(f"{k} {v.answer}" for k, v in verdicts.items()))
 print(f"wrote {path}")

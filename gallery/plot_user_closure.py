@@ -16,7 +16,7 @@ Equations: user g0 = nu_max/(nu_max - nu); built-in g0 = [1 - (nu/nu_max)^(1/3)]
 ~ 3 nu_max/(nu_max - nu); homogeneous shear tau* = F_mu^(3/2)/F_gamma^(1/2)
 (:ref:`physics-homogeneous-shear`), so tau_user/tau_SJ ~ tau*_user(fill)/tau*_SJ(fill).
 
-Expected runtime: ~25 s on 2 cores.
+Expected runtime: ~15 s on 2 cores.
 
 Reference: granpde physics reference, :ref:`physics-radial`,
 :ref:`physics-homogeneous-shear`;

@@ -2,7 +2,7 @@ r"""Verified experimental facts of the Gollub-lab Couette cell, as data, with ch
 
 Five statements from the abstracts of Losert et al., PRL 85, 1428 (2000) and
 Bocquet et al., PRE 65, 011307 (2001), verified against those abstracts
-([V-abs], physics.md §6.1 and §10.1, validation.md §2a). Only the abstracts
+([V-abs], granpde physics reference, :ref:`physics-experiments`). Only the abstracts
 were read: the geometry, bead size, speed range, band widths in grain
 diameters and stress values are **not** known here, and recollections of them
 ([M]) are deliberately not recorded. The only measured number is the exponent

@@ -111,7 +111,7 @@ def test_transport_rejects_bad_input(kwargs, match):
     data=st.data(),
 )
 def test_transport_scales_as_kinetic_theory(temperature, d, rho, lam, data):
-    # p ~ rho T, mu and kappa ~ rho d sqrt(T), gamma ~ rho T^1.5 / d (physics.md §6.2)
+    # p ~ rho T, mu and kappa ~ rho d sqrt(T), gamma ~ rho T^1.5 / d (docs/physics/models.rst)
     model = gst.cached_model("ktgf_friction")
     nu = data.draw(gst.volume_fractions(model, min_value=1e-3))
     base = model.transport(nu, temperature, diameter=d, density=rho)
@@ -263,7 +263,7 @@ DIVERGENCE_CASES = (
     ids=[f"{f}-{'-'.join(o.values())}" for f, o, _ in DIVERGENCE_CASES],
 )
 def test_model_coefficients_diverge_with_their_own_exponent(family, options, beta):
-    # physics.md §9: g0, F_p, F_kappa, F_gamma ~ (nu_max - nu)^a with a the g0 exponent;
+    # docs/physics/packing.rst: g0, F_p, F_kappa, F_gamma ~ (nu_max - nu)^a with a the g0 exponent;
     # F_mu ~ g0 (Enskog) or ~ (nu_max - nu)^-beta (divergence model, simple-pole g0)
     model = gst.cached_model(family, restitution=0.9, nu_max=0.63, **options)
     eps = 0.63 * np.array([1e-8, 1e-7, 1e-6])

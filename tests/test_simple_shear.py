@@ -1,4 +1,4 @@
-"""Exact homogeneous simple shear (physics.md §6.3, §8): tables, limits and scaling laws."""
+"""Exact homogeneous simple shear (docs/physics/exact.rst): tables, limits and scaling laws."""
 
 import math
 
@@ -13,7 +13,7 @@ from granpde.scenes import SimpleShear, solve_simple_shear
 from granpde.scenes.simple_shear import dense_limit_exponents, dilute_temperature_limit
 from granpde.testing import strategies as gst
 
-#: physics.md §8, "Numbers, e = 0.9" [V-calc]: T/(d gd)^2 | tau/(rho d^2 gd^2) |
+#: docs/physics/exact.rst, homogeneous shear, e = 0.9 [V-calc]: T/(d gd)^2 | tau/(rho d^2 gd^2) |
 #: p/(rho d^2 gd^2) | mu_eff, as printed, for Lun pressure and dissipation and nu_max = 0.63.
 #: Printed values off by more than half a unit in the last digit (exact evaluation):
 #:   Sinclair-Jackson + Gidaspow, nu = 0.30, p*: printed 1.953, exact 1.95249;
@@ -75,7 +75,7 @@ def fitted_slope(x, y):
 
 
 @pytest.mark.parametrize(("column", "nu"), E09_CASES, ids=[f"{c}-{n}" for c, n in E09_CASES])
-def test_e09_table_physics_md(column, nu):
+def test_e09_homogeneous_shear_table(column, nu):
     result = solve(ktgf(**E09_COLUMNS[column]), nu)
     for quantity, printed in zip(QUANTITIES, E09_TABLE[column][nu], strict=True):
         assert abs(getattr(result, quantity) - float(printed)) <= last_digit_unit(printed), quantity
@@ -150,7 +150,8 @@ def lun_dilute_temperature(nu, e, viscosity="lun"):
 
 @given(e=st.floats(0.05, 0.999))
 def test_dilute_limit_of_the_lun_viscosity(e):
-    # physics.md §8: T nu^2/(d gd)^2 -> 5 pi / (4608 eta^2 (2 - eta)(1 - eta)), Lun viscosity
+    # docs/physics/exact.rst: T nu^2/(d gd)^2 -> 5 pi / (4608 eta^2 (2 - eta)(1 - eta)), Lun
+    # viscosity
     # (alpha = 1); the approach is linear in nu
     limit = dilute_temperature_limit(e)
     eta = (1 + e) / 2
@@ -172,7 +173,7 @@ def test_dilute_limit_of_gidaspow_is_two_minus_eta_times_luns(e):
 
 @pytest.mark.parametrize(
     ("e", "limit", "at_1e4"),
-    # validation.md §2c [D]: limit and the value at nu = 1e-4 (CS g0, Lun viscosity)
+    # docs/physics/exact.rst [V-calc]: limit and the value at nu = 1e-4 (CS g0, Lun viscosity)
     [(0.8, "0.0382587", "0.038249"), (0.9, "0.071945", "0.071929")],
 )
 def test_dilute_limit_values(e, limit, at_1e4):
@@ -183,13 +184,14 @@ def test_dilute_limit_values(e, limit, at_1e4):
     assert abs(r.temperature_scaled * 1e-8 - float(at_1e4)) <= last_digit_unit(at_1e4)
 
 
-def test_dilute_limit_printed_in_physics_md():
-    # physics.md §8: "For e = 0.9 this is 0.072/nu^2"
+def test_dilute_limit_for_e09_to_two_digits():
+    # the dilute limit for e = 0.9 to two digits: 0.072/nu^2
     assert abs(dilute_temperature_limit(0.9) - 0.072) <= 1e-3
 
 
 def test_ktgf_stays_finite_at_jamming():
-    # physics.md §9: with a simple-pole g0, T/(d gd)^2 and mu_eff stay finite and p* ~ 1/eps,
+    # docs/physics/packing.rst: with a simple-pole g0, T/(d gd)^2 and mu_eff stay finite and
+    # p* ~ 1/eps,
     # i.e. the dense-limit exponents of beta = 1 (Enskog)
     model = ktgf()
     eps = 0.63 * np.array([1e-8, 1e-7, 1e-6])
@@ -197,13 +199,13 @@ def test_ktgf_stays_finite_at_jamming():
     for quantity, exponent in dense_limit_exponents(1.0).items():
         values = [getattr(r, quantity) for r in results]
         assert fitted_slope(eps, values) == pytest.approx(exponent, abs=1e-3), quantity
-    # and mu_eff approaches the dense limit of physics.md §8 (Gidaspow, e = 0.9: 0.311)
+    # and mu_eff approaches the dense limit of docs/physics/exact.rst (Gidaspow, e = 0.9: 0.3105)
     assert abs(results[0].mu_eff - 0.311) <= 1e-3
 
 
 @pytest.mark.parametrize(("form", "beta"), [("B2", 1.5), ("B2", 1.75), ("B2", 2.5), ("B3", 1.75)])
 def test_divergence_model_dense_limit_exponents(form, beta):
-    # physics.md §6.3: T* ~ eps^(1-beta), p* ~ eps^-beta, tau* ~ eps^-(3 beta-1)/2,
+    # docs/physics/exact.rst: T* ~ eps^(1-beta), p* ~ eps^-beta, tau* ~ eps^-(3 beta-1)/2,
     # mu_eff ~ eps^-(beta-1)/2 for a simple-pole g0 (Sinclair-Jackson)
     model = gst.cached_model("divergence", form=form, beta=beta, restitution=0.9, nu_max=0.63)
     eps = 0.63 * np.array([1e-9, 1e-8, 1e-7])
@@ -214,7 +216,7 @@ def test_divergence_model_dense_limit_exponents(form, beta):
 
 
 def test_bagnold_crossover_with_friction():
-    # physics.md §8: rate-independent stress below the crossover, Bagnold (~ gd^2) above it
+    # docs/physics/exact.rst: rate-independent stress below the crossover, Bagnold (~ gd^2) above it
     model = gst.cached_model("ktgf_friction", shear_rate_reg=0.0)
     nu = 0.55
     crossover = solve(model, nu, 1.0, 3e-3, 2500.0).crossover_shear_rate

@@ -17,7 +17,7 @@ from granpde.testing import ClosureCheckError, check_closure
 from granpde.testing import strategies as gst
 
 ALL_CLOSURES = [reg.get(n) for reg in REGISTRIES.values() for n in reg.names()] + [BULK_LUN]
-#: expected divergence of each g0 at nu_max = 0.63 (physics.md §3, §9)
+#: expected divergence of each g0 at nu_max = 0.63 (docs/physics/closures.rst, packing.rst)
 RADIAL_EXPONENTS = {
     "carnahan_starling": 0.0,
     "ding_gidaspow": -1.0,

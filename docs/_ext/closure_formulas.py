@@ -101,6 +101,11 @@ FORMULAS = {
 }
 
 
+def closure_label(family: str, name: str) -> str:
+    """The Sphinx label of a closure's entry in the physics reference."""
+    return f"closure-{family}-{name}".replace("_", "-")
+
+
 def _local() -> dict:
     return {name: sp.Symbol(name) for name in SYMBOLS}
 

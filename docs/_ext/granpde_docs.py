@@ -28,6 +28,7 @@ import re
 from pathlib import Path
 
 import closure_formulas
+from closure_formulas import closure_label
 from docutils.statemachine import StringList
 from sphinx.errors import ExtensionError
 from sphinx.util import logging
@@ -39,18 +40,13 @@ LOGGER = logging.getLogger(__name__)
 GALLERY_IMAGES = ROOT / "gallery" / "images"
 _SPECIAL = re.compile(r"([\\*`|_])")
 _QUOTED = re.compile(r"(``.*?``|`[^`]*`)")
-FAMILY_TITLES = {
-    "radial": "radial distribution function", "pressure": "pressure",
-    "viscosity": "shear viscosity", "conductivity": "conductivity",
-    "dissipation": "dissipation", "bulk_viscosity": "bulk viscosity",
-    "frictional_pressure": "frictional pressure",
-    "frictional_viscosity": "frictional viscosity", "mu_i": "mu(I) rheology",
-}
+_ENUMERATOR = re.compile(r"^(\(?[A-Za-z0-9]{1,3})([.)])")
 
 
 def escape(text: str) -> str:
-    """Plain text as reStructuredText that shows exactly that text."""
-    return _SPECIAL.sub(r"\\\1", text)
+    """Plain text as reStructuredText that shows exactly that text (an initial "N." or
+    "(a)" would start an enumerated list: its punctuation is escaped too)."""
+    return _ENUMERATOR.sub(r"\1\\\2", _SPECIAL.sub(r"\\\1", text))
 
 
 def escape_bars(line: str) -> str:
@@ -61,10 +57,6 @@ def escape_bars(line: str) -> str:
 
 def _plain_bars(app, what, name, obj, options, lines: list[str]) -> None:
     lines[:] = [escape_bars(line) for line in lines]
-
-
-def closure_label(family: str, name: str) -> str:
-    return f"closure-{family}-{name}".replace("_", "-")
 
 
 def _closures(family: str) -> list:

@@ -239,7 +239,7 @@ def _regime_text(fits: dict) -> str:
     """'dense liquid n = 0.005 (0.01 to 0.316 m/s, 4 speeds), ...' of regime fits."""
     parts = []
     for name, fit in fits.items():
-        label = name.replace("_", " ")
+        label = regimes.REGIME_LABELS[name]
         if fit.ok:
             lo, hi = fit.window
             parts.append(f"{label} n = {fit.value:.3g} ({lo:.3g} to {hi:.3g} m/s, "

@@ -18,12 +18,12 @@ from .comparison import CONFINEMENTS, WALLS, ComparisonResult
 COLOURS = {"ktgf": "C0", "ktgf_friction": "C1", "divergence": "C2", "mu_i": "C3"}
 LABELS = {"ktgf": "KTGF", "ktgf_friction": "KTGF + friction", "divergence": "viscosity divergence",
           "mu_i": r"$\mu(I)$"}
-#: regime names as text
-REGIME_TEXT = {"quasi_static": "quasi-static", "dense_liquid": "dense liquid",
-               "gas_like": "gas-like"}
-WALL_TEXT = {"no_slip": "no slip", "johnson_jackson": "Johnson-Jackson inner"}
+REGIME_TEXT = regimes.REGIME_LABELS
+WALL_TEXT = {"no_slip": "no slip", "johnson_jackson": "Johnson-Jackson (JJ) inner"}
+WALL_SHORT = {"no_slip": "no slip", "johnson_jackson": "JJ"}
 #: marker of a speed without a solution, by :class:`~.comparison.Failure` kind
 FAILURE_MARKERS = {"failed": "x", "refused": "D"}
+FAILURE_HATCH = {"failed": "///", "refused": "xx"}
 FAILURE_TEXT = {"failed": "no steady state found (solver failed)",
                 "refused": "no state of the model (refused)"}
 #: cells whose |shear rate| is below this many times a frictional model's
@@ -142,17 +142,18 @@ def plot_stress(result: ComparisonResult, path):
                     highs.append(tau.max())
                     if ref_v in sweep.solutions:
                         ref_tau.append(sweep.solutions[ref_v].shear_stress_inner)
-                for speed, failure in sweep.failures.items():
+                for k, (speed, failure) in enumerate(sorted(sweep.failures.items())):
                     counts[failure.kind] += 1
                     kinds.add(failure.kind)
                     at = (speed, 0.03 + 0.04 * row)
                     ax.plot(*at, FAILURE_MARKERS[failure.kind], color=COLOURS[family], ms=7,
                             mew=2, mfc="none", transform=ax.get_xaxis_transform())
-                    last = speed == max(result.setup.speeds)
-                    ax.annotate(WALL_TEXT[walls], at, xycoords=ax.get_xaxis_transform(),
-                                xytext=(-7 if last else 7, -3), textcoords="offset points",
-                                ha="right" if last else "left", fontsize=7,
-                                color=COLOURS[family])
+                    if k == 0:  # one label per case, at its slowest failed speed
+                        last = speed == max(result.setup.speeds)
+                        ax.annotate(WALL_SHORT[walls], at, xycoords=ax.get_xaxis_transform(),
+                                    xytext=(-7 if last else 7, -3), textcoords="offset points",
+                                    ha="right" if last else "left", fontsize=7,
+                                    color=COLOURS[family])
                 row += 1 if sweep.failures else 0
         speeds = np.array(sorted(result.setup.speeds))
         first = conf == CONFINEMENTS[0]
@@ -264,7 +265,8 @@ def plot_regimes(result: ComparisonResult, path, confinement: str = "pressure"):
                 kind = sweep.failures[v].kind
                 kinds.add(kind)
                 missing += 1
-                ax.axhspan(lo, hi, facecolor="0.92", edgecolor="0.5", hatch="///", lw=0)
+                ax.axhspan(lo, hi, facecolor="0.92", edgecolor="0.5", hatch=FAILURE_HATCH[kind],
+                           lw=0)
                 ax.text(0.5, np.sqrt(lo * hi), f"V = {v:.3g} m/s:\n{FAILURE_TEXT[kind]}",
                         transform=ax.get_yaxis_transform(), ha="center", va="center",
                         fontsize=7, bbox={"facecolor": "white", "edgecolor": "none",
@@ -279,7 +281,7 @@ def plot_regimes(result: ComparisonResult, path, confinement: str = "pressure"):
         bar = fig.colorbar(mesh, ax=axes, ticks=[0, 1, 2])
         bar.ax.set_yticklabels([REGIME_TEXT[r] for r in regimes.REGIMES])
     if kinds:
-        handles = [Patch(facecolor="0.92", edgecolor="0.5", hatch="///",
+        handles = [Patch(facecolor="0.92", edgecolor="0.5", hatch=FAILURE_HATCH[k],
                          label=f"hatched: {FAILURE_TEXT[k]}") for k in sorted(kinds)]
         fig.legend(handles=handles, loc="outside lower center", fontsize=8,
                    ncols=len(handles))

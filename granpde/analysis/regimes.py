@@ -41,6 +41,9 @@ from scipy import stats
 #: regime names, indexed by the codes :func:`classify` returns
 REGIMES = ("quasi_static", "dense_liquid", "gas_like")
 QUASI_STATIC, DENSE_LIQUID, GAS_LIKE = range(3)
+#: the regime names as text
+REGIME_LABELS = {"quasi_static": "quasi-static", "dense_liquid": "dense liquid",
+                 "gas_like": "gas-like"}
 #: quantities :func:`decay_length` fits
 DECAY_QUANTITIES = ("velocity", "shear_rate", "fluctuation")
 GEOMETRIES = ("cylindrical", "planar")
@@ -436,7 +439,7 @@ def fit_decay_length(
     automatically: the contiguous cells from where q first falls to
     ``start`` times its wall value ``q[0]`` for as long as
     ``stop <= q/q[0] <= start``. Near its wall value a decaying profile is
-    not yet exponential (e.g. the cosh core of physics.md §6.3), and far
+    not yet exponential (e.g. the cosh core of :ref:`physics-dense-limit`), and far
     below it round-off dominates, hence the two bounds. With ``far_margin``
     > 0 the automatic window then drops the cells within ``far_margin``
     fitted decay lengths of ``end`` (a far wall bends the tail: a no-slip
@@ -703,7 +706,7 @@ class RegimeAnalysis:
     def decay_ratio(self) -> tuple[float, float | None] | None:
         """ℓ(√T)/ℓ(u/V) and its first-order standard error (fits taken as independent).
 
-        Equals 2β - 1 in the dense-limit solution of physics.md §6.3; ``None``
+        Equals 2β - 1 in the dense-limit solution (:ref:`physics-dense-limit`); ``None``
         when either fit failed.
         """
         lt, lu = self.decays["fluctuation"], self.decays["velocity"]

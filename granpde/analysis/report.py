@@ -94,7 +94,7 @@ def _regime_cell(fit: dict | None) -> str:
     if fit["value"] is None:
         return f"{fit['points']} speed: no fit"
     lo, hi = fit["window"]
-    return f"{fit['value']:.3g} ({lo:.3g}-{hi:.3g} m/s, {fit['points']})"
+    return f"{fit['value']:.3g} ({lo:.3g} to {hi:.3g} m/s, {fit['points']})"
 
 
 def _write_regime_exponents(out, result: ComparisonResult) -> None:
@@ -103,13 +103,13 @@ def _write_regime_exponents(out, result: ComparisonResult) -> None:
               "of speeds):\n")
     names = regimes.REGIMES
     out.write(f"{'family':>16s} {'confinement':>11s} {'all speeds':>10s}"
-              + "".join(f"{REGIME_TEXT[n]:>27s}" for n in names) + "\n")
+              + "".join(f"  {REGIME_TEXT[n]:>32s}" for n in names) + "\n")
     for family, s in result.summaries.items():
         for conf in CONFINEMENTS:
             fits = s.regime_exponents.get(conf, {})
-            note = "  one regime: the single fit stands" if len(fits) == 1 else ""
+            note = "  (one regime: the single fit stands)" if len(fits) == 1 else ""
             out.write(f"{family:>16s} {conf:>11s} {_cell(s.stress_exponent.get(conf)):>10s}"
-                      + "".join(f"{_regime_cell(fits.get(n)):>27s}" for n in names)
+                      + "".join(f"  {_regime_cell(fits.get(n)):>32s}" for n in names)
                       + note + "\n")
 
 

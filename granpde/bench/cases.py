@@ -126,12 +126,12 @@ _CASES = [
          "wall to within ~1e-9 of nu_max (known limitation: may stop)",
          lambda n: base(models.divergence(), cells=n, r_outer=0.11),
          expect="converge_or_stop", cells=64, order=False),
-    Case("dense_limit_wide", "exact planar dense limit (physics.md §6.3) in a 6 ell gap: T "
+    Case("dense_limit_wide", "exact planar dense limit (docs/physics/exact.rst) in a 6 ell gap: T "
          "falls 5 decades, nu_max - nu to 2e-6 (checked against the exact tau_i)",
          lambda n: exact.dense_limit(lengths=6.0).scene(n), fast=True,
          expect="converge_or_stop", cells=64, order=False,
          tau_exact=lambda: exact.dense_limit(lengths=6.0).tau_inner),
-    Case("dense_limit", "exact planar dense limit (physics.md §6.3) in a 4 ell gap",
+    Case("dense_limit", "exact planar dense limit (docs/physics/exact.rst) in a 4 ell gap",
          lambda n: exact.dense_limit().scene(n), cells=128,
          tau_exact=lambda: exact.dense_limit().tau_inner),
     Case("spin_up", "ktgf, spin-up from rest: transient with solver='granpde-implicit' "

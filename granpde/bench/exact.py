@@ -7,13 +7,13 @@ r"""Couette scenes with exact solutions, for errors that need no reference grid.
   :math:`p_{out}`), so the viscosity is uniform *whatever* T and nu do:
   :math:`u = ar + b/r`, :math:`\tau_i = 2\mu|b|/R_i^2`. T, nu follow from the
   ordinary KTGF energy balance (Gidaspow conductivity, Lun dissipation).
-* :func:`homogeneous` (physics.md §8): the planar limit (:math:`R_i = 10^6` m,
+* :func:`homogeneous` (:ref:`physics-homogeneous-shear`): the planar limit (:math:`R_i = 10^6` m,
   ``W/R_i = 2e-8``) of a KTGF cell with adiabatic no-slip walls is uniform
   shear at :math:`\dot\gamma = V/W`; T, tau and p are those of
   :func:`~granpde.scenes.simple_shear.solve_simple_shear`. The finite-volume
   scheme reproduces a linear profile exactly, so the error is the curvature,
   O(W/R_i), at every grid size.
-* :func:`dense_limit` (physics.md §6.3): user closures of the exact dense-limit
+* :func:`dense_limit` (:ref:`physics-dense-limit`): user closures of the exact dense-limit
   form (:math:`F_p = c_p/\epsilon`, :math:`F_\kappa = c_\kappa/\epsilon`,
   :math:`F_\gamma = (1-e^2)c_\Gamma/\epsilon`, :math:`F_\mu = c_\eta\epsilon^{-\beta}`,
   :math:`\epsilon = \nu_c - \nu`), pressure confinement, an adiabatic moving
@@ -42,7 +42,7 @@ from ..scenes.simple_shear import SimpleShear, solve_simple_shear
 
 #: viscosity prefactor c and confining pressure [Pa] of the Newtonian case
 NEWTONIAN_C, NEWTONIAN_P = 1.0, 1e3
-#: dense-limit constants (physics.md §6.3)
+#: dense-limit constants (docs/physics/exact.rst, dense limit)
 C_P, C_KAPPA, C_GAMMA, C_ETA, BETA, NU_C = 1.0, 1.0, 1.0, 1.0, 1.75, 0.63
 
 
@@ -104,7 +104,8 @@ def newtonian() -> ExactCase:
 # homogeneous shear ----------------------------------------------------------------------
 @cache
 def homogeneous(family: str = "ktgf", fill: float = 0.55) -> ExactCase:
-    """Planar-limit cell (R_i = 1e6 m, W = 20 mm, V = 1 m/s) against physics.md §8."""
+    """Planar-limit cell (R_i = 1e6 m, W = 20 mm, V = 1 m/s) against homogeneous shear
+    (:ref:`physics-homogeneous-shear`)."""
     model = models.build(family)
     r_i, gap, v, d, rho = 1e6, 0.02, 1.0, 2e-3, 2500.0
     exact = solve_simple_shear(SimpleShear(model, fill, v / gap, d, rho))
@@ -118,7 +119,7 @@ def homogeneous(family: str = "ktgf", fill: float = 0.55) -> ExactCase:
                 "temperature": np.full_like(r, exact.temperature)}
 
     return ExactCase("homogeneous", f"{family}, planar limit W/R = {gap / r_i:.0e}: "
-                     "uniform shear (physics.md §8)", scene, exact.shear_stress, profiles,
+                     "uniform shear (docs/physics/exact.rst)", scene, exact.shear_stress, profiles,
                      floor=gap / r_i)
 
 
@@ -141,7 +142,8 @@ def _dl_viscosity(nu, e, g0, par):
 
 @cache
 def dense_limit_model(restitution: float = 0.9) -> models.Model:
-    """A ktgf model whose closures are exactly the dense-limit forms of physics.md §6.3."""
+    """A ktgf model whose closures are exactly the dense-limit forms
+    (:ref:`physics-dense-limit`)."""
     return models.ktgf(restitution=restitution, nu_max=NU_C, pressure=_dl_pressure,
                        conductivity=_dl_conductivity, dissipation=_dl_dissipation,
                        viscosity=_dl_viscosity)
@@ -150,7 +152,7 @@ def dense_limit_model(restitution: float = 0.9) -> models.Model:
 @cache
 def dense_limit(*, pressure: float = 1e3, eps_wall: float = 0.05, lengths: float = 4.0,
                 restitution: float = 0.9, r_inner: float = 1e6) -> ExactCase:
-    """The exponential shear band of physics.md §6.3 (d = 1 mm, rho_s = 2500 kg/m^3).
+    """The exponential shear band of :ref:`physics-dense-limit` (d = 1 mm, rho_s = 2500 kg/m^3).
 
     Args:
         pressure: confining pressure [Pa] (uniform: no centrifugal term).
@@ -191,7 +193,7 @@ def dense_limit(*, pressure: float = 1e3, eps_wall: float = 0.05, lengths: float
         return {"u_theta": np.array([speed(v) for v in np.atleast_1d(y)]).reshape(y.shape),
                 "temperature": w(y) ** 2}
 
-    return ExactCase("dense_limit", f"dense-limit shear band (physics.md §6.3), beta "
+    return ExactCase("dense_limit", f"dense-limit shear band (docs/physics/exact.rst), beta "
                      f"{beta}, gap {lengths:g} ell, ell = {ell / d:.3g} d", scene, sigma,
                      profiles, floor=gap / r_inner)
 

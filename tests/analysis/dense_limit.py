@@ -1,4 +1,4 @@
-r"""The planar dense-limit solution of physics.md §6.3 [R] [V-calc], as test data.
+r"""The planar dense-limit solution (docs/physics/exact.rst) [R] [V-calc], as test data.
 
 With y the distance from the moving wall, x = (β-1)(y + y0)/ℓ and m = (2β-1)/(β-1):
 

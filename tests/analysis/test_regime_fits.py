@@ -150,7 +150,7 @@ def test_argument_checks():
         fit_power_law(x, x[:-1])
 
 
-# --- the planar dense-limit solution of physics.md §6.3 ----------------------------------
+# --- the planar dense-limit solution (docs/physics/exact.rst) -------------------------
 
 
 @pytest.mark.parametrize("beta", [1.5, 1.75, 2.5])

@@ -60,7 +60,7 @@ def test_fact_checks_on_the_gallery_scene(sweep):
     assert not stress.reproduced
     assert stress.value == pytest.approx(2.0, abs=1e-5)  # Bagnold, at fixed fill
     band = verdicts["shear_band"]
-    assert band.reproduced  # physics.md §6.3, §11: a band a few d wide [R]
+    assert band.reproduced  # docs/physics/exact.rst: a band a few d wide [R]
     assert 0.5 < band.value < 3.0
     assert verdicts["fluctuation_power_law"].reproduced  # 1/(2 beta - 1) = 0.4 [R]
     for verdict in verdicts.values():

@@ -1,4 +1,5 @@
-"""Kinetic-theory coefficients (pressure, viscosity, conductivity, dissipation), physics.md §4."""
+"""Kinetic-theory coefficients (pressure, viscosity, conductivity, dissipation),
+docs/physics/closures.rst."""
 
 import math
 
@@ -25,7 +26,8 @@ COEFFICIENTS = [
 ] + [BULK_LUN]
 SIMPLE_POLES = ["sinclair_jackson", "ding_gidaspow", "torquato"]
 
-#: physics.md §8, "Dense limit" (g0 -> infinity), mu_eff for Gidaspow / Lun, 3 digits.
+#: docs/physics/exact.rst, homogeneous shear, dense limit (g0 -> infinity), mu_eff for
+#: Gidaspow / Lun, 3 digits.
 #: Printed values off by more than half a unit in the last digit (exact evaluation):
 #:   Gidaspow, e = 0.9: printed 0.311, exact 0.310474.
 DENSE_MU_EFF = {
@@ -48,7 +50,7 @@ def with_g0(closure, radial, nu, e, nu_max):
 
 
 def dense_mu_eff(viscosity, e, g0):
-    """sqrt(F_mu F_gamma) / F_p of homogeneous shear (physics.md §8) at a given g0."""
+    """sqrt(F_mu F_gamma) / F_p of homogeneous shear (docs/physics/exact.rst) at a given g0."""
     nu = 0.6  # the dense limit does not depend on nu
     f_mu = evaluate(VISCOSITY.get(viscosity), nu, e, g0)
     f_gamma = evaluate(DISSIPATION.get("lun"), nu, e, g0)
@@ -97,7 +99,8 @@ def test_dissipation_vanishes_in_the_elastic_limit(closure, nu, g0):
 @pytest.mark.parametrize("family", [VISCOSITY, CONDUCTIVITY], ids=lambda r: r.family)
 @given(nu=st.floats(0.0, 0.64), g0=gst.log_uniform(0.6, 1e8))
 def test_gidaspow_equals_lun_for_elastic_grains(family, nu, g0):
-    # physics.md §4 [V-calc]: mu_G == mu_L and kappa_G == kappa_L at e = 1, for all nu, g0
+    # docs/physics/closures.rst [V-calc]: mu_G == mu_L and kappa_G == kappa_L at e = 1,
+    # for all nu, g0
     gidaspow, lun = (evaluate(family.get(n), nu, 1.0, g0) for n in ("gidaspow", "lun"))
     assert gidaspow == pytest.approx(lun, rel=1e-12)
 
@@ -115,7 +118,7 @@ def test_gidaspow_and_lun_differ_for_inelastic_grains(family):
 )
 @pytest.mark.parametrize("name", ["gidaspow", "lun"])
 def test_chapman_enskog_dilute_values(family, printed, name):
-    # physics.md §4: mu_0 = 5 sqrt(pi)/96 (0.0923), kappa_0 = 75 sqrt(pi)/384 (0.346)
+    # docs/physics/closures.rst: mu_0 = 5 sqrt(pi)/96 (0.0923), kappa_0 = 75 sqrt(pi)/384 (0.346)
     exact = 5 * SQRT_PI / 96 if family is VISCOSITY else 75 * SQRT_PI / 384
     value = evaluate(family.get(name), 1e-12, 1.0, 1.0)
     assert value == pytest.approx(exact, rel=1e-9)
@@ -133,7 +136,7 @@ def test_dense_limit_mu_eff_table(e, column, viscosity):
 
 @given(e=st.floats(0.5, 0.999))
 def test_dense_mu_eff_vanishes_like_sqrt_one_minus_e(e):
-    # physics.md §8: mu_eff ~ sqrt(1 - e) as e -> 1
+    # docs/physics/exact.rst: mu_eff ~ sqrt(1 - e) as e -> 1
     ratio = [dense_mu_eff("gidaspow", x, 1e12) / math.sqrt(1 - x) for x in (e, 1 - 1e-8)]
     assert 0.5 < ratio[0] / ratio[1] < 2.0
     assert dense_mu_eff("gidaspow", 1 - 1e-8, 1e12) < 1e-3
@@ -141,7 +144,7 @@ def test_dense_mu_eff_vanishes_like_sqrt_one_minus_e(e):
 
 @pytest.mark.parametrize("name", ["gidaspow", "lun"])
 def test_dense_elastic_viscosity_coefficient(name):
-    # physics.md §9: mu -> (2 sqrt(pi)/15 + 8/(5 sqrt(pi))) nu^2 g0 rho d sqrt(T) ~ 1.139
+    # docs/physics/packing.rst: mu -> (2 sqrt(pi)/15 + 8/(5 sqrt(pi))) nu^2 g0 rho d sqrt(T) ~ 1.139
     nu, g0 = 0.6, 1e12
     value = evaluate(VISCOSITY.get(name), nu, 1.0, g0) / (nu * nu * g0)
     assert value == pytest.approx(2 * SQRT_PI / 15 + 8 / (5 * SQRT_PI), rel=1e-9)
@@ -149,7 +152,8 @@ def test_dense_elastic_viscosity_coefficient(name):
 
 
 def coefficient_exponent(closure, radial, nu_max):
-    """Expected d ln F / d ln(nu_max - nu) from the g0 exponent (physics.md §6.4, §9)."""
+    """Expected d ln F / d ln(nu_max - nu) from the g0 exponent (docs/physics/models.rst,
+    packing.rst)."""
     g0_exponent = {
         "carnahan_starling": 0.0,
         "lun_savage": -2.5 * nu_max,
@@ -182,7 +186,7 @@ def test_coefficients_diverge_with_the_models_own_exponent(closure, radial, nu_m
 @pytest.mark.parametrize("radial", SIMPLE_POLES)
 @given(beta=st.floats(1.5, 3.0))
 def test_bocquet_b2_viscosity_diverges_as_minus_beta(radial, beta):
-    # physics.md §6.4 (B2) with a simple-pole g0: mu ~ (nu_c - nu)^(-beta); the kinetic
+    # docs/physics/models.rst (B2) with a simple-pole g0: mu ~ (nu_c - nu)^(-beta); the kinetic
     # part ~ g0 shifts the fitted slope by ~ g0^(1 - beta), hence beta >= 1.5 here
     cl, g = VISCOSITY.get("bocquet_b2"), RADIAL.get(radial)
     eps = 0.63 * np.array([1e-8, 1e-7, 1e-6])
@@ -192,7 +196,7 @@ def test_bocquet_b2_viscosity_diverges_as_minus_beta(radial, beta):
 
 
 def test_lun_alpha_prefactor():
-    # physics.md §4: MFiX's (2 + alpha)/3 with alpha = 1.6 multiplies mu by 1.2
+    # docs/physics/closures.rst: MFiX's (2 + alpha)/3 with alpha = 1.6 multiplies mu by 1.2
     cl = VISCOSITY.get("lun")
     assert cl.func(0.3, 0.9, 2.5, cl.par(alpha=1.6)) == pytest.approx(
         1.2 * cl.func(0.3, 0.9, 2.5, cl.par()), rel=1e-14

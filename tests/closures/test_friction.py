@@ -1,4 +1,5 @@
-"""Frictional pressure (Johnson-Jackson, Schaeffer) and Schaeffer viscosity (physics.md §5, §8)."""
+"""Frictional pressure (Johnson-Jackson, Schaeffer) and Schaeffer viscosity
+(docs/physics/closures.rst, exact.rst)."""
 
 import math
 
@@ -16,7 +17,8 @@ JJ = FRICTIONAL_PRESSURE.get("johnson_jackson")
 SCHAEFFER_P = FRICTIONAL_PRESSURE.get("schaeffer")
 SCHAEFFER_MU = FRICTIONAL_VISCOSITY.get("schaeffer")
 
-#: physics.md §8, "With friction" table: Gidaspow, Sinclair-Jackson g0 (0.63), e = 0.9, JJ with
+#: docs/physics/exact.rst, homogeneous shear with friction: Gidaspow, Sinclair-Jackson g0
+#: (0.63), e = 0.9, JJ with
 #: Fr = 0.05 Pa, n = 2, p = 5, nu_min = 0.5, nu_max = 0.63, phi = 28.5 deg, rho_s = 2500 kg/m^3,
 #: d = 3 mm. Columns: p_f [Pa] and the crossover shear rate [1/s], as printed; the last two
 #: rates (printed 140 and 1460) are read as three significant digits.

@@ -1,4 +1,4 @@
-"""Radial distribution functions g0 (physics.md §3, §8, §9)."""
+"""Radial distribution functions g0 (docs/physics/closures.rst, exact.rst, packing.rst)."""
 
 import math
 
@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 from granpde.closures import RADIAL
 from granpde.testing import strategies as gst
 
-#: physics.md §8, "g0 values used" (nu = 0.1, 0.3, 0.5, 0.55, 0.6; nu_max = 0.63), 4 digits.
+#: docs/physics/exact.rst, the g0 values behind the homogeneous-shear table (nu = 0.1, 0.3,
+#: 0.5, 0.55, 0.6; nu_max = 0.63), 4 digits.
 #: Printed values off by more than half a unit in the last digit (exact evaluation):
 #:   Sinclair-Jackson, nu = 0.55: printed 22.60, exact 22.5948.
 G0_TABLE = {
@@ -42,7 +43,8 @@ def near_pole_slope(f, nu_max, gaps=(1e-7, 1e-6, 1e-5)):
 
 
 def own_exponent(name, nu_max):
-    """The divergence exponent of each g0 at its packing limit (physics.md §3, §9)."""
+    """The divergence exponent of each g0 at its packing limit (docs/physics/closures.rst,
+    packing.rst)."""
     return {
         "carnahan_starling": 0.0,  # finite at random close packing
         "lun_savage": -2.5 * nu_max,
@@ -61,7 +63,7 @@ def test_g0_table_physics_md(name, nu_index):
 
 
 def test_carnahan_starling_finite_at_random_close_packing():
-    # physics.md §3: g0(0.6) = 10.9, g0(0.63) = 13.5 (3 digits); no pole below nu = 1
+    # docs/physics/closures.rst: g0(0.6) = 10.9, g0(0.63) = 13.5 (3 digits); no pole below nu = 1
     assert g0("carnahan_starling", 0.6) == pytest.approx(10.9, abs=0.1)
     assert g0("carnahan_starling", 0.63) == pytest.approx(13.5, abs=0.1)
     assert g0("carnahan_starling", 0.63, nu_max=0.63) == g0("carnahan_starling", 0.63, nu_max=0.7)
@@ -111,7 +113,7 @@ def test_ding_gidaspow_is_three_fifths_of_sinclair_jackson():
 
 
 def test_sinclair_jackson_simple_pole_residue():
-    # physics.md §3: g0 ~ 3 nu_max / (nu_max - nu)
+    # docs/physics/closures.rst: g0 ~ 3 nu_max / (nu_max - nu)
     eps = 1e-7
     assert g0("sinclair_jackson", 0.63 - eps) * eps == pytest.approx(3 * 0.63, rel=1e-5)
 

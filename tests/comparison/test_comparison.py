@@ -1,4 +1,5 @@
-"""The paper comparison: qualitative outcomes the physics predicts (physics.md §6.3, §8, §11).
+"""The paper comparison: qualitative outcomes the physics predicts (docs/physics/exact.rst,
+experiments.rst).
 
 Each family has its own expected outcome; the assertions fail when the
 families are swapped.
@@ -78,8 +79,9 @@ def test_divergence_exponent_is_one_over_two_beta_minus_one(sweeps):
 
 
 def test_pressure_confinement_gives_a_stress_scale(sweeps):
-    """With p imposed, KTGF's sigma/p saturates at mu_eff(e) (physics.md §8): rate independent;
-    the zero-flux divergence model weakens with speed, n ~ -(beta-1)/beta (§6.3)."""
+    """With p imposed, KTGF's sigma/p saturates at mu_eff(e) (docs/physics/exact.rst): rate
+    independent; the zero-flux divergence model weakens with speed, n ~ -(beta-1)/beta
+    (scaling symmetry)."""
     assert abs(exponent(sweeps[("ktgf", "pressure")])) < 0.1
     div = sweeps[("divergence", "pressure")]
     assert -0.6 < exponent(div) < -0.05

@@ -1,4 +1,4 @@
-"""Tests of the Couette cell (physics.md §6.3, §7, §8).
+"""Tests of the Couette cell (docs/physics/couette.rst, exact.rst).
 
 Scenes are built from a few shared *structures* (model closures, wall kinds,
 confinement kind): each structure compiles once per process (2-3 s), and

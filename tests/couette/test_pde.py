@@ -169,7 +169,7 @@ JJ_SCENES = [k for k, v in SCENES.items() if v.inner.slips or v.outer.slips]
 @pytest.mark.parametrize("name", JJ_SCENES)
 def test_jj_wall_stress_obeys_the_slip_law(name):
     """At a Johnson-Jackson wall the kernel's wall stress is k_jj times the slip velocity,
-    k_jj = pi sqrt(3) phi' rho nu g0 sqrt(T) / (6 nu_max) (physics.md §7), with the slip
+    k_jj = pi sqrt(3) phi' rho nu g0 sqrt(T) / (6 nu_max) (docs/physics/couette.rst), with the slip
     extrapolated from the wall cell: tau = k_jj (s - h/2 rate)."""
     pde, _ = _case(name)
     s, m = pde.scene, pde.scene.model

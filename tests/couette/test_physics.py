@@ -1,5 +1,5 @@
 """Steady Couette physics: Newtonian limit, torque balance, convergence order, scale
-invariance, radial balance and the dense-limit shear band (physics.md §6.3, §7)."""
+invariance, radial balance and the dense-limit shear band (docs/physics/exact.rst, couette.rst)."""
 
 from __future__ import annotations
 
@@ -165,7 +165,7 @@ def test_profiles_scale_with_wall_speed(name):
             np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-6 * np.max(np.abs(want)))
 
 
-# --- dense-limit shear band (physics.md §6.3) --------------------------------------------
+# --- dense-limit shear band (docs/physics/exact.rst) -----------------------------------
 
 THIN_GAP_D = 28  # gap in grain diameters (r_inner = 1 m: gap / radius = 0.056)
 # fit window, in d from the inner wall: dense (nu > 0.6), and 5 d clear of the adiabatic
