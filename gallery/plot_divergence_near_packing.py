@@ -159,3 +159,5 @@ for beta in BETAS:
           f"mu_eff slope {found[f'shear(beta={beta:g}) mu_eff'][0]:+.4f} "
           f"(expected {-(beta - 1) / 2:+.4f})")
 print(f"wrote {path}")
+
+# sphinx_gallery_thumbnail_path = "../gallery/images/divergence_near_packing.png"

@@ -200,3 +200,5 @@ print(f"KTGF dense-limit mu_eff = {near.mu_eff:.5f} (analytic {mu_dense:.5f})")
 print("friction crossover [1/s]: " + ", ".join(
     f"nu={nu:g}: {flow[nu][0].crossover_shear_rate:.3g}" for nu in CROSSOVER))
 print(f"wrote {path}")
+
+# sphinx_gallery_thumbnail_path = "../gallery/images/homogeneous_shear.png"

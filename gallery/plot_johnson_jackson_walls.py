@@ -164,3 +164,5 @@ print(f"no-slip: tau_w = {tau_ns:.4g} Pa; phi' = 1 gives {ratio_rough:.3f} of it
 print(f"small-specularity slope of tau_w: {n_tau:.3f} (expected 3/2)")
 print(f"pressure confinement, sigma/p ~ V^n: JJ n = {n_jj:.3f}, no slip n = {n_ns:.3f}")
 print(f"wrote {path}")
+
+# sphinx_gallery_thumbnail_path = "../gallery/images/johnson_jackson_walls.png"

@@ -146,3 +146,5 @@ print(f"divergence: l_u = {l_u:.3f} d, l_T = {l_t:.3f} d, l_T/l_u = {l_t / l_u:.
 print("divergence vs the experimental facts: "
       + ", ".join(f"{k} {v.answer}" for k, v in verdicts.items()))
 print(f"wrote {path}")
+
+# sphinx_gallery_thumbnail_path = "../gallery/images/paper_comparison.png"

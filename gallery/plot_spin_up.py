@@ -125,3 +125,5 @@ print(f"deviation from the steady solution at t = {T_END:g} s: {deviation[-1]:.2
       f"inventory drift {drift:.1e}")
 print("u > V/10 layer [d]: " + ", ".join(f"{d:.2f}" for d in depth[1:]))
 print(f"wrote {path}")
+
+# sphinx_gallery_thumbnail_path = "../gallery/images/spin_up.png"

@@ -150,3 +150,5 @@ print(f"inner-wall stress at V = {SPEEDS[REF]:g} m/s: user {tau[user][REF]:.4g} 
       f"built-in {tau[builtin][REF]:.4g} Pa, ratio {ratio:.3f} (homogeneous shear {predicted:.3f})")
 print("Bagnold exponents: " + ", ".join(f"{k} {v:.4f}" for k, v in n.items()))
 print(f"wrote {path}")
+
+# sphinx_gallery_thumbnail_path = "../gallery/images/user_closure.png"

@@ -66,7 +66,7 @@ FORMULAS = {
         "Piecewise((" + _CS + ", nu < nu_freeze), ((1 - nu_freeze/2)/(1 - nu_freeze)**3"
         "*(nu_max - nu_freeze)/(nu_max - nu), True))"),
     ("pressure", "lun"): Formula("nu*(1 + 2*(1 + e)*nu*g0)"),
-    ("pressure", "syamlal_rogers_obrien"): Formula("nu*(1 + 2*(1 + e)*nu*g0)"),
+    ("pressure", "syamlal_rogers_obrien"): Formula("2*(1 + e)*nu**2*g0"),
     ("viscosity", "gidaspow"): Formula(_GIDASPOW_MU),
     ("viscosity", "lun"): Formula(
         "5*sqrt(pi)*(2 + alpha)/288*((1 + 8/5*eta*nu*g0)*(1 + 8/5*eta*(3*eta - 2)*nu*g0)"

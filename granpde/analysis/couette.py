@@ -224,29 +224,30 @@ def plot_solution(sol, path=None):
     """Profiles of u/V, sqrt(T)/V (log), nu and p against distance from the inner wall in d.
 
     A pressure uniform to round-off (relative spread below :data:`UNIFORM_PRESSURE`) is
-    drawn as p/p̄ - 1, with p̄ and "uniform to round-off" on its axis, so round-off is not
-    mistaken for a profile. The figure goes through ``_save_figure`` when ``path`` is given.
+    drawn as p/p̄ - 1, with p̄ and "uniform to round-off" in the panel's title, so round-off
+    is not mistaken for a profile. The figure goes through ``_save_figure`` when ``path`` is given.
     """
     import matplotlib.pyplot as plt
 
     v = sol.scene.speed_scale
-    panels = [(sol.u_theta / v, r"$u_\theta/V$", "linear")]
+    panels = [(sol.u_theta / v, r"$u_\theta/V$", "linear", "velocity")]
     if sol.temperature is not None:
-        panels.append((np.sqrt(sol.temperature) / v, r"$\sqrt{T}/V$", "log"))
+        panels.append((np.sqrt(sol.temperature) / v, r"$\sqrt{T}/V$", "log", "fluctuations"))
+    panels.append((sol.nu, r"$\nu$", "linear", "solids fraction"))
     p = np.asarray(sol.pressure, dtype=float)
     mean = float(np.mean(p))
     if mean > 0 and np.max(np.abs(p / mean - 1.0)) < UNIFORM_PRESSURE:
-        label = rf"$p/\bar p - 1$, uniform to round-off ($\bar p$ = {mean:.4g} Pa)"
-        panels.append((sol.nu, r"$\nu$", "linear"))
-        panels.append((p / mean - 1.0, label, "linear"))
+        panels.append((p / mean - 1.0, r"$p/\bar p - 1$ (round-off)", "linear",
+                       f"pressure uniform to round-off:\n$\\bar p$ = {mean:.4g} Pa"))
     else:
-        panels += [(sol.nu, r"$\nu$", "linear"), (p, r"$p$ [Pa]", "linear")]
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.4 * len(panels), 3.5),
+        panels.append((p, r"$p$ [Pa]", "linear", "pressure"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.4 * len(panels), 3.7),
                              constrained_layout=True)
-    for ax, (y, label, scale) in zip(axes, panels, strict=True):
+    for ax, (y, label, scale, title) in zip(axes, panels, strict=True):
         ax.plot(sol.distance, y)
         ax.set_xlabel("distance from inner wall [d]")
-        ax.set_ylabel(label, fontsize=9 if len(label) > 30 else None)
+        ax.set_ylabel(label)
+        ax.set_title(title, fontsize=9)
         ax.set_yscale(scale)
         if scale == "linear":
             ax.ticklabel_format(axis="y", useOffset=False)

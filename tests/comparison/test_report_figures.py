@@ -222,7 +222,8 @@ def test_a_uniform_pressure_is_drawn_as_its_round_off(monkeypatch):
     monkeypatch.setattr(StandIn, "pressure", property(lambda self: 1e3 * (1.0 + noise)))
     fig = plot_solution(sol)
     ax = fig.axes[-1]
-    assert "uniform to round-off" in ax.get_ylabel()
+    assert "uniform to round-off" in ax.get_title()
+    assert "round-off" in ax.get_ylabel()
     assert np.allclose(ax.get_lines()[0].get_ydata(), noise - noise.mean(), rtol=0, atol=1e-15)
     assert fig.axes[1].get_yscale() == "log"  # sqrt(T)/V
     plt.close(fig)
