@@ -18,7 +18,6 @@ from .comparison import CONFINEMENTS, WALLS, ComparisonResult
 COLOURS = {"ktgf": "C0", "ktgf_friction": "C1", "divergence": "C2", "mu_i": "C3"}
 LABELS = {"ktgf": "KTGF", "ktgf_friction": "KTGF + friction", "divergence": "viscosity divergence",
           "mu_i": r"$\mu(I)$"}
-REGIME_TEXT = regimes.REGIME_LABELS
 WALL_TEXT = {"no_slip": "no slip", "johnson_jackson": "Johnson-Jackson (JJ) inner"}
 WALL_SHORT = {"no_slip": "no slip", "johnson_jackson": "JJ"}
 #: marker of a speed without a solution, by :class:`~.comparison.Failure` kind
@@ -279,7 +278,7 @@ def plot_regimes(result: ComparisonResult, path, confinement: str = "pressure"):
     axes[0].set_ylabel("inner wall speed V [m/s]")
     if mesh is not None:
         bar = fig.colorbar(mesh, ax=axes, ticks=[0, 1, 2])
-        bar.ax.set_yticklabels([REGIME_TEXT[r] for r in regimes.REGIMES])
+        bar.ax.set_yticklabels([regimes.REGIME_LABELS[r] for r in regimes.REGIMES])
     if kinds:
         handles = [Patch(facecolor="0.92", edgecolor="0.5", hatch=FAILURE_HATCH[k],
                          label=f"hatched: {FAILURE_TEXT[k]}") for k in sorted(kinds)]
@@ -329,7 +328,7 @@ def plot_walls(result: ComparisonResult, path):
             if value is None:
                 continue
             label = None if name in seen else (
-                f"fit over the speeds with a {REGIME_TEXT[name]} wall cell")
+                f"fit over the speeds with a {regimes.REGIME_LABELS[name]} wall cell")
             seen.add(name)
             ax.plot(value, k, REGIME_MARKERS[name], color="k", mfc="white", ms=6, label=label)
     ax.set_yticks(y, labels, fontsize=8)

@@ -19,7 +19,6 @@ from .comparison import CONFINEMENTS, ComparisonResult
 from .figures import (
     COLOURS,
     LABELS,
-    REGIME_TEXT,
     plot_fluctuations,
     plot_profiles,
     plot_regimes,
@@ -103,7 +102,7 @@ def _write_regime_exponents(out, result: ComparisonResult) -> None:
               "of speeds):\n")
     names = regimes.REGIMES
     out.write(f"{'family':>16s} {'confinement':>11s} {'all speeds':>10s}"
-              + "".join(f"  {REGIME_TEXT[n]:>32s}" for n in names) + "\n")
+              + "".join(f"  {regimes.REGIME_LABELS[n]:>32s}" for n in names) + "\n")
     for family, s in result.summaries.items():
         for conf in CONFINEMENTS:
             fits = s.regime_exponents.get(conf, {})

@@ -183,13 +183,14 @@ def test_the_walls_figure_counts_speeds_and_labels_its_guides(result, drawn):
     assert "n = 2" in texts
 
 
-def test_the_tables_carry_the_reasons_and_the_failures(result, tmp_path):
+def test_the_tables_carry_the_reasons_and_the_failures(result, tmp_path, drawn):
     text = summary_text(result)
     assert "why not yes:" in text
     assert "no solution at V = 0.1 m/s (failed): no steady state after 300 iterations" in text
     assert "; history" not in text
     assert "no solution at V = 10 m/s (refused)" in text
-    paths = write_report(result, tmp_path)
+    paths = write_report(result, tmp_path)  # the figures are drawn, not written (drawn)
+    assert len(drawn) == 5
     assert {p.name for p in paths} >= {"summary.json", "summary.csv", "summary.txt"}
     data = json.loads((tmp_path / "summary.json").read_text())
     assert data["failures"]["divergence/pressure/no_slip"]["0.1"]["kind"] == "failed"
