@@ -314,7 +314,7 @@ def divergence(
 ) -> Model:
     """Model 3, the viscosity-divergence model (Bocquet et al. 2001), no friction.
 
-    ``form`` picks the divergent viscosity of physics.md §6.4: ``"B1"``,
+    ``form`` picks the divergent viscosity of :ref:`physics-divergence-forms`: ``"B1"``,
     ``"B2"`` (default: g0 -> g0^beta in the collisional viscosity) or ``"B3"``.
     """
     forms = {"B1": "bocquet_b1", "B2": "bocquet_b2", "B3": "bocquet_b3"}

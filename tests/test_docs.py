@@ -33,23 +33,6 @@ DOCUMENT = re.compile(r"\b[A-Za-z0-9_-]+\.(md|rst)\b")
 CHECKED_SUFFIXES = (".py", ".md", ".ipynb", ".rst", ".toml")
 #: files whose citations of documents outside the repository are migrated at merge (they
 #: belong to work in progress elsewhere); the lead removes this list then
-NOT_YET_MIGRATED = frozenset({
-    "granpde/bench/bvp.py",
-    "granpde/closures/_registry.py",
-    "granpde/closures/conductivity.py",
-    "granpde/closures/dissipation.py",
-    "granpde/closures/divergence.py",
-    "granpde/closures/friction.py",
-    "granpde/closures/mu_i.py",
-    "granpde/closures/pressure.py",
-    "granpde/closures/radial.py",
-    "granpde/closures/viscosity.py",
-    "granpde/models.py",
-    "granpde/pdes/couette.py",
-    "granpde/pdes/couette_kernel.py",
-    "granpde/scenes/couette.py",
-    "granpde/scenes/simple_shear.py",
-})
 REF = re.compile(r":ref:`(?:[^`<]*<)?([A-Za-z0-9_.-]+)>?`")
 LABEL = re.compile(r"^\.\. _([A-Za-z0-9_.-]+):\s*$", re.MULTILINE)
 
@@ -80,18 +63,7 @@ def dangling_citations(paths) -> dict[str, list[str]]:
 
 
 def test_no_tracked_file_cites_a_document_outside_the_repository():
-    files = [f for f in tracked_files() if f not in NOT_YET_MIGRATED]
-    assert dangling_citations(files) == {}
-
-
-@pytest.mark.xfail(strict=False, reason="citations in files of work in progress elsewhere; "
-                   "migrated at merge with the mapping of the docs branch")
-def test_not_yet_migrated_files_cite_only_documents_in_the_repository():
-    assert dangling_citations(sorted(NOT_YET_MIGRATED)) == {}
-
-
-def test_the_allow_list_names_tracked_files():
-    assert set(tracked_files()) >= NOT_YET_MIGRATED
+    assert dangling_citations(tracked_files()) == {}
 
 
 def test_the_citation_check_sees_a_missing_document():
@@ -143,7 +115,7 @@ def test_the_documented_formula_is_the_closure(closure):
     checked = 0
     for nu, e, g0 in itertools.product(NUS, (0.5, 0.9, 1.0), (1.7, 12.0)):
         args = {"nu": nu, "nu_max": 0.63, "e": e, "g0": g0, "p_f": 150.0 * nu,
-                "shear_rate": 10.0 * nu, "inertial": nu}
+                "shear_rate": 10.0 * nu, "inertial": nu, "mu": 0.3 + nu / 3.0}
         code = func(*(args[n] for n in names), np.array(list(par.values()), dtype=float))
         docs = closure_formulas.evaluate(closure.family, closure.name, {
             **{n: args[n] for n in names}, **par})

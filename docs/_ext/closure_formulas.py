@@ -25,6 +25,8 @@ SYMBOLS = {
     "p_f": "p_f", "shear_rate": r"\dot\gamma", "phi": r"\varphi",
     "shear_rate_reg": r"\dot\gamma_{\mathrm{reg}}", "inertial": "I", "mu_s": r"\mu_s",
     "mu_2": r"\mu_2", "i_0": "I_0", "kappa_star": r"\kappa^*", "F_G": r"F_\mu^{\mathrm{G}}",
+    "mu": r"\mu", "b": "b", "A": "A", "xi_cap": r"\xi_{\mathrm{cap}}", "delta_mu": r"\delta\mu",
+    "a_cap": "a",
 }
 #: the left-hand side of each family's formula
 LHS = {
@@ -32,6 +34,7 @@ LHS = {
     "conductivity": r"F_\kappa", "dissipation": r"F_\gamma", "bulk_viscosity": r"F_\lambda",
     "frictional_pressure": r"p_f(\nu)", "frictional_viscosity": r"\mu_f",
     "mu_i": r"\mu(I)",
+    "nonlocal_fluidity": r"\left(G(\mu),\; m(\mu)\right)",
 }
 #: the arguments of each family's functions, in call order (before ``par``)
 ARGUMENTS = {
@@ -39,6 +42,7 @@ ARGUMENTS = {
     "conductivity": ("nu", "e", "g0"), "dissipation": ("nu", "e", "g0"),
     "bulk_viscosity": ("nu", "e", "g0"), "frictional_pressure": ("nu",),
     "frictional_viscosity": ("p_f", "shear_rate"), "mu_i": ("inertial",),
+    "nonlocal_fluidity": ("mu",),
 }
 
 _ETA = {"eta": "(1 + e)/2"}
@@ -98,6 +102,13 @@ FORMULAS = {
         "sin(phi)*p_f/sqrt(shear_rate**2 + shear_rate_reg**2)"),
     ("mu_i", "jop_forterre_pouliquen"): Formula(
         "mu_s + (mu_2 - mu_s)*inertial/(i_0 + inertial)"),
+    ("nonlocal_fluidity", "henann_kamrin"): Formula(
+        "(Piecewise(((1 - mu_s/mu)/b, mu > mu_s), (0, True)), Abs(mu - mu_s))"),
+    ("nonlocal_fluidity", "henann_kamrin_capped"): Formula(
+        "(Piecewise(((1 - mu_s/mu)/b, mu > mu_s), (0, True)),"
+        " Piecewise(((A/(xi_cap - a_cap*(mu - mu_s)**2))**2, Abs(mu - mu_s) < delta_mu),"
+        " (Abs(mu - mu_s), True)))",
+        {"delta_mu": "(5*A/(4*xi_cap))**2", "a_cap": "A/(4*delta_mu**(5/2))"}),
 }
 
 
@@ -112,7 +123,8 @@ def _local() -> dict:
 
 @cache
 def _parsed(text: str, evaluate: bool):
-    return parse_expr(text, local_dict=_local(), evaluate=evaluate)
+    expr = parse_expr(text, local_dict=_local(), evaluate=evaluate)
+    return sp.Tuple(*expr) if isinstance(expr, tuple) else expr
 
 
 def _tex(text: str) -> str:
@@ -136,4 +148,7 @@ def evaluate(family: str, name: str, values: dict[str, float]) -> float:
     for _ in range(3):  # auxiliary symbols may use each other
         expr = expr.subs({sp.Symbol(k): _parsed(v, True) for k, v in formula.where.items()})
     subs = {sp.Symbol(k): sp.Float(v, 30) for k, v in values.items()}
-    return float(expr.subs(subs).evalf(30))
+    value = expr.subs(subs)
+    if isinstance(value, sp.Tuple):  # a family whose closures return a pair
+        return tuple(float(v.evalf(30)) for v in value)
+    return float(value.evalf(30))

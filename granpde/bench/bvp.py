@@ -1,6 +1,7 @@
 r"""The Couette cell as a boundary-value problem for :func:`scipy.integrate.solve_bvp`.
 
-The steady equations of physics.md §7 as first-order ODEs in :math:`r`, with
+The steady equations of the Couette cell (:ref:`physics-couette`) as first-order
+ODEs in :math:`r`, with
 the same closures as the finite-volume kernel (the model's compiled
 ``local(nu)`` bundle, i.e. :meth:`Model.coefficients`, and its frictional
 viscosity):

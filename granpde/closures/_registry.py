@@ -36,7 +36,8 @@ class Closure:
         params: parameter names, in the order of the ``par`` array.
         defaults: default parameter values, same order.
         reference: bibliographic reference.
-        provenance: tag of physics.md (``"V-code"``, ``"V-calc"``, ``"R"``, ``"M"``).
+        provenance: provenance tag (:ref:`physics-provenance`: ``"V-code"``,
+            ``"V-calc"``, ``"R"``, ``"M"``).
         nu_range: validity interval of the volume fraction; ``None`` as upper
             end means "below the model's packing limit nu_max".
         notes: short remarks (singularities, quirks of peers' implementations).

@@ -1,7 +1,7 @@
 r"""Pseudo-thermal conductivity, :math:`\kappa = \rho_s d \sqrt{T} F_\kappa(\nu, e, g_0)`.
 
 Same signature as the other coefficient families (see :mod:`.pressure`).
-Formulas: physics.md §4.
+Formulas: granpde physics reference, :ref:`physics-conductivity`.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 r"""Collisional dissipation, :math:`\gamma = \rho_s T^{3/2} F_\gamma(\nu, e, g_0) / d`.
 
 Same signature as the other coefficient families (see :mod:`.pressure`).
-Formula: physics.md §4.
+Formula: granpde physics reference, :ref:`physics-dissipation`.
 """
 
 from __future__ import annotations

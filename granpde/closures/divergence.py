@@ -1,4 +1,5 @@
-r"""Viscosity-divergence shear viscosities (Bocquet et al. 2001), physics.md §6.4.
+r"""Viscosity-divergence shear viscosities (Bocquet et al. 2001),
+:ref:`physics-divergence-forms`.
 
 They register in the viscosity family (same signature) under the names
 ``bocquet_b1``, ``bocquet_b2`` (the default form) and ``bocquet_b3``.
@@ -85,7 +86,7 @@ for _closure in (
         code=4, params=("beta",), defaults=(1.75,),
         reference=BOCQUET_2001, provenance="R",
         notes="(B2) Gidaspow viscosity with g0 -> g0^beta in the collisional term only; "
-        "beta = 1.75 from the measured dV ~ shear_rate^0.4 (physics.md §6.2)",
+        "beta = 1.75 from the measured dV ~ shear_rate^0.4 (docs/physics/models.rst)",
     ),
     Closure(
         "bocquet_b3", "viscosity", bocquet_b3, bocquet_b3_prime,

@@ -1,4 +1,5 @@
-r"""Frictional stress: frictional pressure and frictional viscosity, physics.md §5.
+r"""Frictional stress: frictional pressure and frictional viscosity,
+:ref:`physics-friction`.
 
 Two families:
 

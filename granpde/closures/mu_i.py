@@ -1,4 +1,4 @@
-r"""Local mu(I) rheology (Jop, Forterre & Pouliquen 2006), validation.md §2e.
+r"""Local mu(I) rheology (Jop, Forterre & Pouliquen 2006), :ref:`physics-mu-i`.
 
 Family ``mu_i``: ``mu(I, par)`` and ``dmu/dI``, with the inertial number
 :math:`I = \dot\gamma d / \sqrt{p/\rho_s}`. The companion dilatancy law

@@ -2,7 +2,7 @@ r"""Kinetic-collisional granular pressure, :math:`p = \rho_s T F_p(\nu, e, g_0)`
 
 Signature of the coefficient families (pressure, viscosity, conductivity,
 dissipation): ``F(nu, e, g0, par)`` and its total derivative in ``nu``,
-``dF(nu, e, g0, dg0, par)``, with ``dg0 = dg0/dnu``. Formulas: physics.md §4.
+``dF(nu, e, g0, dg0, par)``, with ``dg0 = dg0/dnu``. Formulas: :ref:`physics-pressure`.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@ r"""Radial distribution function at contact, :math:`g_0(\nu)`.
 
 Signature of the family: ``g0(nu, nu_max, par) -> float`` and
 ``dg0(nu, nu_max, par) -> float`` (derivative in ``nu``), where ``nu_max`` is the
-packing limit of the model and ``par`` the closure's own parameters. Formulas: physics.md §3.
+packing limit of the model and ``par`` the closure's own parameters. Formulas:
+granpde physics reference, :ref:`physics-radial`.
 """
 
 from __future__ import annotations

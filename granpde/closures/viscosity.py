@@ -3,7 +3,7 @@ r"""Kinetic-collisional shear viscosity, :math:`\mu = \rho_s d \sqrt{T} F_\mu(\n
 Same signature as the other coefficient families (see :mod:`.pressure`); the
 viscosity-divergence forms live in :mod:`.divergence` and register here.
 Bulk viscosity (Lun) is :func:`bulk_lun`; it plays no role in Couette flow
-(div u = 0). Formulas: physics.md §4.
+(div u = 0). Formulas: :ref:`physics-viscosity`.
 """
 
 from __future__ import annotations

@@ -84,7 +84,7 @@ class CouettePDE(GranularPDEBase):
 
         ``"uniform"``: Newtonian velocity profile with the homogeneous-shear
         temperature and fraction. ``"band"``: the dense-limit shear band of
-        physics.md §6.3, with sqrt(T) decaying over the length
+        :ref:`physics-dense-limit`, with sqrt(T) decaying over the length
         ``l = d sqrt(2 F_kappa / F_gamma)`` from the moving wall, the velocity
         decaying like the shear heating allows, and nu from a uniform pressure
         matching the confinement; far better for gaps much wider than ``l``.

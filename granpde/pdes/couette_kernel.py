@@ -1,4 +1,4 @@
-r"""Compiled finite-volume kernel of the Couette cell (physics.md §7).
+r"""Compiled finite-volume kernel of the Couette cell (:ref:`physics-couette`).
 
 Cell-centred unknowns :math:`u_\theta, T, \nu` on ``cells`` equal cells of
 the gap. Face fluxes, with :math:`h` the cell width:

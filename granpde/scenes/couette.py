@@ -1,4 +1,4 @@
-r"""The Couette shear cell: granular material between coaxial cylinders (physics.md §7).
+r"""The Couette shear cell: granular material between coaxial cylinders (:ref:`physics-couette`).
 
 The inner cylinder (radius ``r_inner``) moves at surface speed ``wall_speed``;
 the outer one (``r_outer``) at ``outer_speed`` (default 0). The material is

@@ -1,4 +1,4 @@
-r"""Homogeneous simple shear: the exact steady state (physics.md §8).
+r"""Homogeneous simple shear: the exact steady state (:ref:`physics-homogeneous-shear`).
 
 With uniform :math:`\nu` and shear rate, the energy balance
 :math:`\mu_{kc}\dot\gamma^2 = \gamma` gives
@@ -156,7 +156,8 @@ def solve_simple_shear(scene: SimpleShear) -> SimpleShearResult:
 
 
 def dense_limit_exponents(beta: float) -> dict[str, float]:
-    r"""Exponents of :math:`\epsilon = \nu_c - \nu` in homogeneous shear (physics.md §6.3).
+    r"""Exponents of :math:`\epsilon = \nu_c - \nu` in homogeneous shear
+    (:ref:`physics-homogeneous-shear`).
 
     For a viscosity diverging as :math:`\epsilon^{-\beta}` and simple-pole
     pressure, conductivity and dissipation.
@@ -177,7 +178,7 @@ def dense_limit_exponents(beta: float) -> dict[str, float]:
 
 
 def dilute_temperature_limit(restitution: float) -> float:
-    r"""Lun's dilute limit of :math:`T\nu^2/(d\dot\gamma)^2`, physics.md §8.
+    r"""Lun's dilute limit of :math:`T\nu^2/(d\dot\gamma)^2`, :ref:`physics-homogeneous-shear`.
 
     Raises:
         ValueError: if ``restitution`` is not in (0, 1): elastic grains (e = 1)
