@@ -176,27 +176,47 @@ def mu_of_inertial(model, fns, inertial):
 def shear_rate_at_stress(stress, mu, p_f, extra, model, fns):
     """The shear rate x with ``(mu + extra + mu_f(p_f, x)) x = stress``: ``mu`` the
     kinetic-collisional viscosity, ``extra`` a linear term (a wall stencil's share of the
-    slip); without friction ``stress / (mu + extra)``, with it Newton safeguarded by
-    bisection (the left side is monotone in x)."""
-    guess = stress / (mu + extra)
-    if not has_friction(model) or p_f == 0.0:
-        return guess
-    lo, hi = min(0.0, guess), max(0.0, guess)
-    x = 0.5 * (lo + hi)
+    slip). Without friction ``stress / (mu + extra)``; with it, |x| lies between
+    |stress| / (mu + extra + mu_f(0)) and |stress| / (mu + extra) (mu_f falls with the
+    shear rate's magnitude), and Newton's steps are safeguarded by bisection in log |x|
+    (the plug's rates sit many decades below the flow's)."""
+    return shear_rate_from(stress, mu, p_f, extra, math.nan, model, fns)
+
+
+@njit(cache=True)
+def shear_rate_from(stress, mu, p_f, extra, start, model, fns):
+    """:func:`shear_rate_at_stress` with Newton started at the rate ``start`` where it lies
+    in the bracket (a nearby solution's: fewer steps)."""
+    lin = mu + extra
+    if not has_friction(model) or p_f == 0.0 or stress == 0.0:
+        return stress / lin
+    target = abs(stress)
+    lo = target / (lin + frictional_viscosity(model, fns, p_f, 0.0)[0])
+    hi = target / lin if lin > 0.0 else math.inf
+    x = abs(start)
+    if not lo < x < hi:
+        x = lo if hi == math.inf else math.sqrt(lo * hi)
     for _ in range(200):
         mf, dmf = frictional_viscosity(model, fns, p_f, x)
-        f = (mu + extra + mf) * x - stress
+        f = (lin + mf) * x - target
         if f == 0.0:
-            return x
+            break
         if f > 0.0:
             hi = x
         else:
             lo = x
-        if hi - lo <= 1e-15 * max(abs(lo), abs(hi)):
+        if hi - lo <= 1e-15 * hi:
             break
-        step = x - f / (mu + extra + mf + x * dmf)
-        x = step if lo <= step <= hi else 0.5 * (lo + hi)
-    return x
+        step = x - f / (lin + mf + x * dmf)
+        x = step if lo < step < hi else math.sqrt(lo * hi) if hi < math.inf else 2.0 * lo
+    return math.copysign(x, stress)
+
+
+@njit(cache=True)
+def stress_slope(mu, p_f, rate, model, fns):
+    """d tau / d shear rate of tau = (mu + mu_f(p_f, rate)) rate."""
+    mf, dmf = frictional_viscosity(model, fns, p_f, rate)
+    return mu + mf + rate * dmf
 
 
 @njit(cache=True)

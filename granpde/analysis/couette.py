@@ -26,6 +26,9 @@ EXTRAPOLATED = ("shear_stress_inner", "torque_per_height")
 HIGH_ORDER_TOL = 1e-2
 #: ... but not below this times cells^2, a few times the residual's round-off floor
 ROUND_OFF = 2e-14
+#: first pseudo time step of a warm start with friction: its near-yield zone makes the first
+#: Newton steps overshoot (9 Jacobians at 10 time scales, 15 at 1e3 on the bench's cell)
+FRICTION_WARM_DTAU = 10.0
 
 
 @dataclass(frozen=True)
@@ -291,8 +294,9 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     pde = CouettePDE(scene)
     if initial is not None:
         start = pde.state_from_arrays(*_rescaled(initial, scene))
+        dtau = FRICTION_WARM_DTAU if scene.model.has_friction else WARM_DTAU
         return CouetteSolution(scene, pde, solve_steady(
-            pde, start, **{"dtau": WARM_DTAU, **solver_options}))
+            pde, start, **{"dtau": dtau, **solver_options}))
 
     def make(cells):
         return pde if cells == scene.cells else CouettePDE(scene.with_(cells=cells))
@@ -348,11 +352,15 @@ def _high_order(scene: Couette, order: int, initial, coarsest, options) -> Couet
 
 def _rescaled(initial, scene: Couette) -> np.ndarray:
     """Fields of a warm start; a previous solution at another wall speed is rescaled by
-    the speed ratio (u ~ V, T ~ V^2: exact for the scale-free kinetic models)."""
+    the speed ratio (u ~ V, T ~ V^2: exact for the scale-free kinetic models). With
+    friction, whose plug does not scale, T and nu are kept (the solver then makes u
+    steady for them: :meth:`CouettePDE.improve_guess`)."""
     if not isinstance(initial, CouetteSolution):
         return np.asarray(initial.data)
     u, temp, nu = initial.result.data
     ratio = scene.speed_scale / initial.scene.speed_scale
+    if scene.model.has_friction:
+        return np.array([u, temp, nu])
     return np.array([u * ratio, temp * ratio**2, nu])
 
 

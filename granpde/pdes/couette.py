@@ -165,6 +165,17 @@ class CouettePDE(GranularPDEBase):
             return brentq(excess, grid[up[-1]], grid[up[-1] + 1], xtol=1e-12)
         return float(grid[-1] if ex[-1] < 0 else grid[np.argmin(ex)])
 
+    def improve_guess(self, data: np.ndarray) -> np.ndarray | None:
+        """A first guess for the steady solver with u made steady for its T and nu (the
+        momentum equations solved exactly: :func:`.couette_kernel.project_momentum`), for
+        models with friction, whose plug's rates follow the regularisation; None for
+        the others (nothing to improve)."""
+        if not self.scene.model.has_friction:
+            return None
+        out = np.array(data[:3], dtype=float)
+        self.kernel.project_momentum(out)
+        return out
+
     # steady-solver description -------------------------------------------------------
     def steady_spec(self, order: int = 2) -> SteadySpec:
         """The unknowns for the steady solver; ``order`` 4 or 6: those of the residual of

@@ -341,6 +341,97 @@ def momentum_jacobian(data, lower, diag, upper, r_c, r_f, par, memo, fns):
         diag[:] = np.nan
 
 
+@njit(cache=True)
+def _wall_state(side, T, r_c, r_f, par, tab, n):
+    """(kinetic-collisional viscosity, p_f, JJ slip coefficient) of a wall face."""
+    rho, d = par[1], par[2]
+    nu_max = par[MODEL + 1]
+    i0, i1 = (0, 1) if side == 0 else (n - 1, n - 2)
+    tw = par[8 + 3 * side] if par[16 + 3 * side] else core.log_extrapolate(T[i0], T[i1])
+    row = 2 * n + side
+    k_jj = core.jj_slip_coefficient(par[9 + 3 * side], rho, tab[row, 0], tab[row, 2],
+                                    math.sqrt(tw), nu_max)
+    return rho * d * math.sqrt(tw) * tab[row, 4], tab[row, 7], k_jj
+
+
+@njit(cache=True)
+def _profile(torque, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns):
+    """u (into ``u``) carrying ``torque`` = r^2 tau on every face from the inner wall's
+    condition outwards, the faces' shear rates into ``rates`` (also Newton's starts);
+    returns the mismatch of the outer wall's condition and its derivative in the
+    torque."""
+    h, n = par[0], u.size
+    model = par[MODEL:]
+    slopes = 0.0  # d (sum of h rate_k / r_f[k] over the inner faces) / d torque
+    for k in range(n + 1):
+        tau = torque / r_f[k] ** 2
+        rates[k] = core.shear_rate_from(tau, mu[k], pf[k], 0.0, rates[k], model, fns)
+        dk = 1.0 / (r_f[k] ** 2 * core.stress_slope(mu[k], pf[k], rates[k], model, fns))
+        if k == 0:
+            if par[14]:
+                s = (tau + 0.5 * k_in * h * rates[0]) / k_in
+                ds = (1.0 / r_f[0] ** 2 + 0.5 * k_in * h * dk) / k_in
+            else:
+                s, ds = 0.5 * h * rates[0], 0.5 * h * dk
+            u[0] = r_c[0] / r_f[0] * (par[3] + s)
+            slopes = ds / r_f[0]
+        elif k < n:
+            u[k] = r_c[k] * (u[k - 1] / r_c[k - 1] + h * rates[k] / r_f[k])
+            slopes += h * dk / r_f[k]
+    if par[17]:
+        s = -(torque / r_f[n] ** 2 + 0.5 * k_out * h * rates[n]) / k_out
+        ds = -(1.0 / r_f[n] ** 2 + 0.5 * k_out * h * dk) / k_out
+    else:
+        s, ds = -0.5 * h * rates[n], -0.5 * h * dk
+    return par[4] - r_f[n] * u[n - 1] / r_c[n - 1] - s, -r_f[n] * slopes - ds
+
+
+@njit(cache=True)
+def project_momentum(data, r_c, r_f, par, memo, fns):
+    """Replace u (``data[0]``) by the profile that satisfies the discrete momentum
+    equations exactly for the other fields: one torque on every face (each face's shear
+    rate the root of its stress, friction included) and both walls' conditions; the
+    torque by Newton safeguarded by bisection (the outer mismatch falls monotonically
+    with it). A first guess so made is already steady in u, which the steep regularised
+    friction term otherwise makes Newton's hardest part."""
+    rho, d = par[1], par[2]
+    T, nu = data[1], data[2]
+    n = T.size
+    gap = packing_gaps(data, par[MODEL + 1])
+    tab = coefficient_tables(nu, gap, par, memo, fns)
+    mu, pf = np.empty(n + 1), np.empty(n + 1)
+    for k in range(1, n):
+        mu[k] = rho * d * math.sqrt(0.5 * (T[k - 1] + T[k])) * tab[n + k, 4]
+        pf[k] = tab[n + k, 7]
+    mu[0], pf[0], k_in = _wall_state(0, T, r_c, r_f, par, tab, n)
+    mu[n], pf[n], k_out = _wall_state(1, T, r_c, r_f, par, tab, n)
+    u, rates = np.empty(n), np.full(n + 1, math.nan)
+    scale = 0.0  # a torque beyond the root: a Newtonian cell's at the largest viscosity,
+    for k in range(n + 1):  # plus the yield torque
+        scale = max(scale, r_f[k] ** 3 * mu[k] * abs(par[3] / r_f[0] - par[4] / r_f[n]) /
+                    (r_f[n] - r_f[0]) + r_f[k] ** 2 * pf[k])
+    lo, hi = -scale, scale
+    for _ in range(60):  # widen until the root is bracketed
+        if (_profile(lo, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns)[0] >= 0.0 >=
+                _profile(hi, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns)[0]):
+            break
+        lo, hi = 2.0 * lo, 2.0 * hi
+    g = 0.0
+    f, df = _profile(g, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns)
+    for _ in range(100):
+        if f > 0.0:
+            lo = g
+        else:
+            hi = g
+        step = g - f / df if df < 0.0 else math.nan
+        g = step if lo < step < hi else 0.5 * (lo + hi)
+        f, df = _profile(g, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns)
+        if f == 0.0 or hi - lo <= 1e-14 * max(abs(lo), abs(hi)) or abs(
+                f) <= 1e-13 * abs(par[3] - par[4]):
+            break
+    data[0, :] = u
+
+
 class Kernel:
     """The compiled kernel bound to one scene: its grid, parameters and memo.
 
@@ -365,3 +456,7 @@ class Kernel:
 
     def rates(self, data, out):
         _rates(data, out, *self.args, self.fns)
+
+    def project_momentum(self, data):
+        """u of ``data`` replaced in place (:func:`project_momentum`)."""
+        project_momentum(data, *self.args, self.fns)

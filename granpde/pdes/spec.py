@@ -80,6 +80,9 @@ class SteadySpec:
             differences, such as regularised friction).
         complements: the rate kernel accepts, after the fields, one extra data
             row per ``logit`` field holding ``upper - x`` to full precision.
+        central: central-difference Jacobians (twice the evaluations, exact for
+            quadratic terms: steep terms such as regularised friction make forward
+            differences too coarse); default on grids finer than 1024 cells.
     """
 
     fields: tuple[FieldSpec, ...]
@@ -89,6 +92,7 @@ class SteadySpec:
     constraint: tuple[int, np.ndarray, float] | None = None
     exact_block: tuple[int, object] | None = None
     complements: bool = False
+    central: bool | None = None
 
     @classmethod
     def default(cls, state) -> SteadySpec:

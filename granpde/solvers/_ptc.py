@@ -21,7 +21,8 @@ STALL = 8  # steps without halving the best residual that count as a stall
 STEP_TOL = 1e-9  # a plain Newton step below this (in the transformed unknowns) is converged
 MAX_INNER = 10  # Newton iterations per pseudo-time step
 CHORD_INNER = 3  # a step that took at most this many passes its Jacobian to the next
-CENTRAL_CELLS = 1024  # finer grids get central-difference Jacobians (see banded_jacobian)
+CHORD_RATE = 0.25  # ... unless a stale Jacobian's step reduced the residual less than this
+CENTRAL_CELLS = 1024  # finer grids get central-difference Jacobians by default
 #: from this pseudo time step on (in time scales) 1/dtau is negligible beside the slowest
 #: rate of the Couette cells (~1e-2): steps are Newton steps, a chord step keeps its factors
 NEWTON_DTAU = 1e8
@@ -46,10 +47,10 @@ def _deinterleave(v, order, out):
 
 @njit(cache=True)
 def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, tscale,
-        cfield, weights, target, stencil, reach, order, complements, exact_field, tol, floor_tol,
-        max_iter, dtau, max_step, history):
+        cfield, weights, target, stencil, reach, order, complements, exact_field, central, tol,
+        floor_tol, max_iter, dtau, max_step, history):
     """Steady state of R(y) = 0 from ``y`` (updated in place), for the rate and exact-block
-    functions at these addresses.
+    functions at these addresses (``central``: central-difference Jacobians).
 
     Returns ``(status, iterations, jacobians, residual norm)``; ``history``
     receives the norm at the start and after each step.
@@ -59,7 +60,6 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     n = nf * nc
     bw = nf * (reach + 1) - 1
     bordered = cfield >= 0
-    central = nc > CENTRAL_CELLS
     jac = np.empty((2 * bw + 1, n))
     mat = np.empty((2 * bw + 1, n))
     lu = np.empty((3 * bw + 1, n))
@@ -196,8 +196,11 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
                         return STALLED, iteration - 1, jacobians, norm
                 return COLLAPSED, iteration - 1, jacobians, norm
         jac_at_start = False
-        chord = inner <= CHORD_INNER
+        last_norm = norm
         norm = np.max(np.abs(scaled))
+        # a step that went fast passes its Jacobian on, unless it was a stale Jacobian's
+        # step that left most of the residual (the linear rate of a chord on a steep term)
+        chord = inner <= CHORD_INNER and not (stale and norm > CHORD_RATE * last_norm)
         if norm > 0.5 * best:
             stall += 1
         else:

@@ -65,14 +65,17 @@ def homotopy(make_pde: Callable[[float], object], start: float, target: float, *
              factor: float = 10.0, initial=None, **options) -> SteadyResult:
     """Reach ``make_pde(target)`` through ``start, start/factor, ...`` (geometric path).
 
-    The result's iterations, seconds and Jacobian count add up all stages.
+    Each stage's start is improved by the PDE (``improve_guess``, see
+    :func:`~.steady.solve_steady`): a stage changes the parameter by a factor, not a
+    little. The result's iterations, seconds and Jacobian count add up all stages.
     """
     if start <= target:
         path = [target]
     else:
         n = int(np.ceil(np.log(start / target) / np.log(factor)))
         path = list(np.geomspace(start, target, n + 1))
-    return combined([res for _, res in sweep(make_pde, path, initial=initial, **options)])
+    stages = sweep(make_pde, path, initial=initial, **{"improve": True, **options})
+    return combined([res for _, res in stages])
 
 
 def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,

@@ -167,6 +167,8 @@ class SteadyProblem:
         self.weights = np.ascontiguousarray(self.weights, dtype=float)
         self.order_array = np.array(self.order)
         self.bw = nf * (self.reach + 1) - 1
+        self.central = (self.shape[1] > _ptc.CENTRAL_CELLS if self.spec.central is None
+                        else self.spec.central)
         self.scaled = np.empty(self.shape)
         self.complements = int(np.sum(self.kinds == _compiled.LOGIT)) if self.spec.complements \
             else 0
@@ -213,7 +215,8 @@ class SteadyProblem:
         args = (self.rates.address, self.block.address, *self.args, self.fns, y,
                 *self._common(),
                 self.spec.stencil, self.reach, self.order_array, self.complements,
-                self.exact_field, tol, floor_tol, max_iter, dtau, max_step, history)
+                self.exact_field, self.central, tol, floor_tol, max_iter, dtau, max_step,
+                history)
         load(_ptc.ptc, args)
         start = time.perf_counter()
         status, iterations, jacobians, norm = _ptc.ptc(*args)
@@ -246,6 +249,7 @@ def solve_steady(
     floor_tol: float = 1e-6,
     unknowns: np.ndarray | None = None,
     order: int = 2,
+    improve: bool | None = None,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -269,6 +273,10 @@ def solve_steady(
         order: 2, the PDE's own rates; 4 or 6, its steady residual of that order
             (``pde.high_order_kernel(order)``; best started from a second-order
             solution, as :func:`~granpde.analysis.couette.solve_couette` does).
+        improve: let a PDE with an ``improve_guess(data)`` method improve the start
+            (it returns better data, e.g. some fields made exact for the others, or
+            None); default: for its own first guess and for ``unknowns`` (a transfer
+            between grids), not for a ``state`` (a warm start is close already).
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
@@ -280,15 +288,23 @@ def solve_steady(
     elif state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec, order)
+    if improve is None:  # a first guess or a transfer between grids; not a warm start
+        improve = state is None
+    improve = improve and order == 2 and hasattr(pde, "improve_guess")
     if unknowns is None:
         x = first if first is not None else np.asarray(state.data, dtype=float)
         prob.transforms.check_domain(x.reshape(prob.shape), prob.labels)
-        y = prob.transforms.to_y(x.reshape(prob.shape))
+        x = x.reshape(prob.shape)
+        better = pde.improve_guess(np.ascontiguousarray(x)) if improve else None
+        y = prob.transforms.to_y(x if better is None else better)
     else:
         y = np.array(unknowns, dtype=float).reshape(prob.shape)
         if not np.all(np.isfinite(y)):
             msg = "unknowns must be finite"
             raise ValueError(msg)
+        better = pde.improve_guess(prob.transforms.to_x(y)[0]) if improve else None
+        if better is not None:
+            y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
     status, iterations, jacobians, norm, history, seconds = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step)
