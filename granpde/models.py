@@ -353,11 +353,20 @@ def mu_i(
                    restitution=restitution, **params)
     model = _build("mu_i", restitution, nu_max, {"mu_i": rheology}, params, options,
                    dilatancy=dil)
-    mu_s, mu_2 = model.choices["mu_i"].par[:2]
-    if not 0.0 < mu_s <= mu_2:
-        msg = f"mu(I) needs 0 < mu_s <= mu_2, got mu_s={mu_s}, mu_2={mu_2}"
-        raise ValueError(msg)
+    _check_rheology(model)
     return model
+
+
+def _check_rheology(model: Model) -> None:
+    """A mu(I) law must start at mu(0) > 0 and rise with I (the Couette cell inverts it)."""
+    choice = model.choices["mu_i"]
+    inertial = np.concatenate([[0.0], np.geomspace(1e-6, 1e3, 40)])
+    mu = np.array([choice.closure.func(i, choice.array) for i in inertial])
+    if not (np.all(np.isfinite(mu)) and mu[0] > 0.0 and np.all(np.diff(mu) >= 0.0)
+            and mu[-1] > mu[0]):
+        msg = (f"the mu(I) rheology {choice.closure.name!r} must give mu(0) > 0 and rise with "
+               f"I (mu_s < mu_2 for Jop's law); got mu(0) = {mu[0]:g}, mu(1e3) = {mu[-1]:g}")
+        raise ValueError(msg)
 
 
 FACTORIES: dict[str, Callable[..., Model]] = {
