@@ -4,11 +4,32 @@ Layers: :mod:`granpde.closures` -> :mod:`granpde.models` -> :mod:`granpde.scenes
 -> :mod:`granpde.pdes` -> :mod:`granpde.solvers` -> :mod:`granpde.analysis`.
 """
 
-from . import closures, models
-from .scenes import SimpleShear, solve_simple_shear
-from .testing import check_closure
+import importlib
 
 __version__ = "0.1.0"
+
+# loaded on first use, so that ``granpde`` (granpde.cli) handles an interrupt during its
+# imports and light submodules stay light
+_LAZY = {
+    "closures": ("granpde.closures", None),
+    "models": ("granpde.models", None),
+    "SimpleShear": ("granpde.scenes", "SimpleShear"),
+    "solve_simple_shear": ("granpde.scenes", "solve_simple_shear"),
+    "check_closure": ("granpde.testing", "check_closure"),
+}
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        msg = f"module 'granpde' has no attribute {name!r}"
+        raise AttributeError(msg)
+    module, attribute = _LAZY[name]
+    value = importlib.import_module(module)
+    return value if attribute is None else getattr(value, attribute)
+
+
+def __dir__():
+    return sorted([*globals(), *_LAZY])
 
 __all__ = [
     "SimpleShear",

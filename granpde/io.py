@@ -1,8 +1,10 @@
 """Scene files (TOML) in, results (JSON) out.
 
-Scene files are validated key by key: an unknown section or key is an error
-that names it and lists the valid ones. Results are written atomically and
-never contain NaN or inf.
+A scene file is checked against the schema (:mod:`granpde.schema`: every section and key
+with its type, unit, default and range, and the checks across keys), then built into a
+scene, whose constructor checks what no unit system makes sensible. Every error is a
+:class:`SceneError`, one line naming the file and the key. Results are written atomically
+(:mod:`granpde._output`) and never contain NaN or inf.
 """
 
 from __future__ import annotations
@@ -10,132 +12,162 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
+import re
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
-from . import models
+from . import _output
 from .scenes.couette import Couette, Wall
 from .scenes.simple_shear import SimpleShear
+from .schema import SceneError, ValidScene, validate
 
-
-class SceneError(ValueError):
-    """A scene file that cannot be turned into a scene."""
+__all__ = ["BUILDERS", "SceneError", "couette_from_dict", "dump_toml", "load_scene",
+           "load_toml", "scene_from_dict", "scene_kind", "simple_shear_from_dict",
+           "write_json"]
 
 
 def load_toml(path: str | os.PathLike) -> dict:
+    """The parsed file; every failure (missing, unreadable, not UTF-8, not TOML) is a
+    :class:`SceneError` naming it."""
     path = Path(path)
+    name = repr(str(path))
     try:
         with path.open("rb") as fh:
             return tomllib.load(fh)
     except FileNotFoundError:
-        msg = f"scene file {str(path)!r} does not exist"
-        raise SceneError(msg) from None
+        msg = f"scene file {name} does not exist"
+    except IsADirectoryError:
+        msg = f"scene file {name} is a folder"
+    except PermissionError:
+        msg = f"scene file {name} cannot be read (permission denied)"
+    except UnicodeDecodeError as err:
+        msg = f"scene file {name} is not UTF-8 text (byte {err.start}: {err.reason})"
     except tomllib.TOMLDecodeError as err:
-        msg = f"scene file {str(path)!r} is not valid TOML: {err}"
-        raise SceneError(msg) from None
+        msg = f"scene file {name} is not valid TOML: {err}"
+    except OSError as err:
+        msg = f"scene file {name} cannot be read: {err.strerror or err}"
+    raise SceneError(msg)
 
 
-def check_keys(where: str, table, allowed: set[str], required: set[str] = frozenset()) -> dict:
-    if not isinstance(table, dict):
-        msg = f"[{where}] must be a table, got {table!r}"
+def _build(cls, source, *args, **kwargs):
+    """A scene from checked values; the constructor's own errors become SceneErrors."""
+    try:
+        return cls(*args, **kwargs)
+    except ValueError as err:
+        raise SceneError(f"{source}: {err}" if source else str(err)) from None
+
+
+def _simple_shear(v: ValidScene, source=None) -> tuple[SimpleShear, dict]:
+    drive, material = v.values["drive"], v.values["material"]
+    return _build(SimpleShear, source, v.model, v.values["confinement"]["fill"],
+                  drive["shear_rate"], material["diameter"], material["density"]), {}
+
+
+def _couette(v: ValidScene, source=None) -> tuple[Couette, dict]:
+    geom, drive, material = v.values["geometry"], v.values["drive"], v.values["material"]
+    conf, numerics = v.values["confinement"], v.values["numerics"]
+    speed = drive["wall_speed"] if "wall_speed" in drive else drive["omega"] * geom["r_inner"]
+    walls = {side: _build(Wall, source, **v.values[f"walls.{side}"])
+             for side in ("inner", "outer")}
+    optional = {k: numerics[k] for k in ("cells", "radial_mobility") if k in numerics}
+    optional.update(v.values["physics"])
+    scene = _build(Couette, source, v.model, geom["r_inner"], geom["r_outer"], speed,
+                   material["diameter"], material["density"], fill=conf.get("fill"),
+                   pressure=conf.get("pressure"), inner=walls["inner"], outer=walls["outer"],
+                   outer_speed=drive["outer_speed"], **optional)
+    return scene, {k: numerics[k] for k in ("tol", "max_iter", "order") if k in numerics}
+
+
+#: scene kind -> builder of the scene and its solver options from a checked file
+BUILDERS = {"simple_shear": _simple_shear, "couette": _couette}
+
+
+def scene_from_dict(data: dict, source: str | None = None) -> tuple[str, object, dict]:
+    """``(kind, scene, solver options)`` from a parsed scene file (``source``: its name,
+    for messages)."""
+    valid = validate(data, source)
+    scene, options = BUILDERS[valid.kind](valid, source)
+    return valid.kind, scene, options
+
+
+def load_scene(path: str | os.PathLike) -> tuple[str, object, dict]:
+    """``(kind, scene, solver options)`` of a scene file."""
+    return scene_from_dict(load_toml(path), str(path))
+
+
+def _of_kind(kind: str, data: dict, source: str | None):
+    found, scene, options = scene_from_dict(data, source)
+    if found != kind:
+        msg = f"expected a scene of kind {kind!r}, got {found!r}"
         raise SceneError(msg)
-    unknown = set(table) - allowed
-    if unknown:
-        msg = (
-            f"unknown key(s) {', '.join(sorted(unknown))} in [{where}]; "
-            f"valid: {', '.join(sorted(allowed))}"
-        )
-        raise SceneError(msg)
-    missing = required - set(table)
-    if missing:
-        msg = f"missing key(s) {', '.join(sorted(missing))} in [{where}]"
-        raise SceneError(msg)
-    return table
-
-
-def model_from_table(table: dict, material: dict) -> models.Model:
-    """Build a model from ``[model]`` and the restitution of ``[material]``."""
-    if not isinstance(table, dict) or "family" not in table:
-        msg = f"[model] needs a 'family'; known: {', '.join(models.FACTORIES)}"
-        raise SceneError(msg)
-    options = {k: v for k, v in table.items() if k != "family"}
-    if "restitution" in material:
-        options["restitution"] = material["restitution"]
-    return models.build(table["family"], **options)
-
-
-def simple_shear_from_dict(data: dict) -> SimpleShear:
-    check_keys("top level", data, {"scene", "drive", "material", "confinement", "model"},
-               {"scene", "drive", "material", "confinement", "model"})
-    drive = check_keys("drive", data["drive"], {"shear_rate"}, {"shear_rate"})
-    material = check_keys("material", data["material"], {"diameter", "density", "restitution"},
-                          {"diameter", "density"})
-    conf = check_keys("confinement", data["confinement"], {"fill"}, {"fill"})
-    model = model_from_table(data["model"], material)
-    return SimpleShear(model, conf["fill"], drive["shear_rate"], material["diameter"],
-                       material["density"])
-
-
-WALL_KEYS = {"slip", "temperature", "specularity", "wall_restitution", "value"}
-NUMERICS_KEYS = {"cells", "radial_mobility", "tol", "max_iter", "order"}
-
-
-def couette_from_dict(data: dict) -> tuple[Couette, dict]:
-    """Scene and steady-solver options from a ``kind = "couette"`` file."""
-    sections = {"scene", "geometry", "drive", "material", "confinement", "model", "walls",
-                "physics", "numerics"}
-    check_keys("top level", data, sections,
-               {"scene", "geometry", "drive", "material", "confinement", "model"})
-    geom = check_keys("geometry", data["geometry"], {"r_inner", "r_outer"},
-                      {"r_inner", "r_outer"})
-    drive = check_keys("drive", data["drive"], {"wall_speed", "omega", "outer_speed"})
-    if ("wall_speed" in drive) == ("omega" in drive):
-        msg = "[drive] needs exactly one of wall_speed (m/s) or omega (1/s)"
-        raise SceneError(msg)
-    material = check_keys("material", data["material"], {"diameter", "density", "restitution"},
-                          {"diameter", "density"})
-    conf = check_keys("confinement", data["confinement"], {"fill", "pressure"})
-    walls = check_keys("walls", data.get("walls", {}), {"inner", "outer"})
-    wall = {side: Wall(**check_keys(f"walls.{side}", walls.get(side, {}), WALL_KEYS))
-            for side in ("inner", "outer")}
-    physics = check_keys("physics", data.get("physics", {}), {"centrifugal"})
-    numerics = check_keys("numerics", data.get("numerics", {}), NUMERICS_KEYS)
-    model = model_from_table(data["model"], material)
-    r_inner = geom["r_inner"]
-    speed = drive["wall_speed"] if "wall_speed" in drive else _number(
-        "omega", drive["omega"]) * _number("r_inner", r_inner)
-    scene = Couette(
-        model, r_inner, geom["r_outer"], speed, material["diameter"], material["density"],
-        fill=conf.get("fill"), pressure=conf.get("pressure"),
-        inner=wall["inner"], outer=wall["outer"],
-        outer_speed=drive.get("outer_speed", 0.0),
-        centrifugal=physics.get("centrifugal", False),
-        cells=numerics.get("cells", 128),
-        radial_mobility=numerics.get("radial_mobility", 1.0),
-    )
-    options = {k: numerics[k] for k in ("tol", "max_iter", "order") if k in numerics}
     return scene, options
 
 
-def _number(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        msg = f"{name} must be a number, got {value!r}"
-        raise SceneError(msg)
-    return float(value)
+def simple_shear_from_dict(data: dict, source: str | None = None) -> SimpleShear:
+    """The scene of a ``kind = "simple_shear"`` file."""
+    return _of_kind("simple_shear", data, source)[0]
+
+
+def couette_from_dict(data: dict, source: str | None = None) -> tuple[Couette, dict]:
+    """Scene and steady-solver options from a ``kind = "couette"`` file."""
+    return _of_kind("couette", data, source)
 
 
 def scene_kind(data: dict) -> str:
-    scene = data.get("scene")
-    if not isinstance(scene, dict) or "kind" not in scene:
-        msg = "the scene file needs [scene] kind = \"simple_shear\" or \"couette\""
-        raise SceneError(msg)
-    check_keys("scene", scene, {"kind", "name"})
-    return scene["kind"]
+    """The checked kind of a parsed scene file."""
+    return validate(data).kind
 
 
+# -- TOML out (a scene from data) ---------------------------------------------------------
+_BARE = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE.match(key) else json.dumps(key, ensure_ascii=False)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else ("nan" if value != value else
+                                                          "inf" if value > 0 else "-inf")
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(v)}"
+                               for k, v in value.items()) + "}"
+    msg = f"cannot write {value!r} to TOML"
+    raise ValueError(msg)
+
+
+def dump_toml(data: dict) -> str:
+    """A scene file's text from its nested tables (the inverse of :func:`load_toml` for
+    the strings, numbers, booleans, lists and tables a scene file holds)."""
+    lines: list[str] = []
+
+    def table(prefix: str, content: dict) -> None:
+        scalars = {k: v for k, v in content.items() if not isinstance(v, dict)}
+        subs = {k: v for k, v in content.items() if isinstance(v, dict)}
+        if prefix and (scalars or not subs):
+            lines.append(f"[{prefix}]")
+        lines.extend(f"{_toml_key(k)} = {_toml_value(v)}" for k, v in scalars.items())
+        if scalars or (prefix and not subs):
+            lines.append("")
+        for k, v in subs.items():
+            table(f"{prefix}.{_toml_key(k)}" if prefix else _toml_key(k), v)
+
+    table("", data)
+    return "\n".join(lines)
+
+
+# -- JSON out -------------------------------------------------------------------------------
 def _clean(value):
     """JSON-ready copy; raises on NaN/inf so no such value is ever written."""
     if isinstance(value, dict):
@@ -152,16 +184,6 @@ def _clean(value):
     return value
 
 
-def write_json(path: str | os.PathLike, data: dict) -> None:
-    """Write ``data`` atomically (temporary file, then rename)."""
-    text = json.dumps(_clean(data), indent=2)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+def write_json(path: str | os.PathLike, data: dict) -> Path:
+    """Write ``data`` atomically (a unique temporary file in the folder, then renamed)."""
+    return _output.write_json(path, _clean(data))

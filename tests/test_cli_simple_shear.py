@@ -48,7 +48,7 @@ def write_scene(tmp_path: Path, **changes) -> Path:
 
 @pytest.mark.parametrize("family", ["ktgf", "ktgf_friction", "divergence"])
 def test_solve_writes_json(tmp_path, capsys, family):
-    out = tmp_path / "out" / "result.json"
+    out = tmp_path / "result.json"
     assert cli.main(["solve", str(write_scene(tmp_path, family=family)), "--json", str(out)]) == 0
     data = json.loads(out.read_text())
     scene = data["scene"]
@@ -72,16 +72,16 @@ BAD_SCENES = [
     ({"fill": "-inf"}, "fill"),
     ({"shear_rate": -1.0}, "shear_rate"),
     ({"shear_rate": 0.0}, "shear_rate"),
-    ({"shear_rate": 1e200}, "floating-point range"),
+    ({"shear_rate": 1e200}, "[drive] shear_rate must be a number in (0, 100000] 1/s"),
     ({"diameter": 0.0}, "diameter"),
     ({"restitution": 1.5}, "restitution"),
     ({"restitution": 1.0}, "restitution"),
     ({"fill": '"dense"'}, "fill"),
-    ({"family": "nope"}, "unknown model family"),
-    ({"model_extra": 'radial = "nope"'}, "unknown radial closure"),
+    ({"family": "nope"}, "[model] family must be one of"),
+    ({"model_extra": 'radial = "nope"'}, "[model] radial must be one of"),
     ({"model_extra": "beta = 0.5", "family": "divergence"}, "beta"),
     ({"model_extra": "colour = 1"}, "colour"),
-    ({"model_extra": "[extra]"}, "unknown key"),
+    ({"model_extra": "[extra]"}, "unknown section [extra]"),
     ({"model_extra": "restitution = ["}, "not valid TOML"),
 ]
 
@@ -109,7 +109,8 @@ def test_unknown_scene_kind(tmp_path, capsys):
     path = write_scene(tmp_path)
     path.write_text(path.read_text().replace('"simple_shear"', '"vortex"'))
     assert cli.main(["solve", str(path)]) == 2
-    assert "unknown scene kind 'vortex'" in capsys.readouterr().err
+    assert "[scene] kind must be one of \"simple_shear\", \"couette\", got 'vortex'" in \
+        capsys.readouterr().err
 
 
 def test_installed_entry_point(tmp_path):

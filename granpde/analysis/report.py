@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import experiments
+from .._output import atomic_open, prepare_folder, save_figure, write_text
 from ..io import write_json
 from . import regimes
 from .comparison import CONFINEMENTS, ComparisonResult
@@ -49,7 +50,7 @@ def plot_profiles(result: ComparisonResult, path):
     s = result.setup
     fig.suptitle(f"Couette cell, fill {s.fill:g}, no-slip adiabatic walls, "
                  f"V = {s.reference_speed:g} m/s")
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -80,7 +81,7 @@ def plot_stress(result: ComparisonResult, path):
                 else f"pressure {result.setup.pressure:g} Pa")
         ax.set_title(f"{conf} confinement ({what})")
     axes[1].legend(fontsize=7, loc="best")
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -109,7 +110,7 @@ def plot_fluctuations(result: ComparisonResult, path):
     ax.set_ylabel(r"$\delta V = \sqrt{T}$ [m/s]")
     ax.set_title(f"fluctuations vs shear rate, V = {result.setup.reference_speed:g} m/s")
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -148,7 +149,7 @@ def plot_regimes(result: ComparisonResult, path, confinement: str = "pressure"):
     th = regimes.RegimeThresholds()
     fig.suptitle(f"regimes ({confinement} confinement): quasi-static I < {th.quasi_static:g}, "
                  f"gas-like I >= {th.gas:g} or nu < {th.nu_dilute:g}")
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -168,7 +169,7 @@ def plot_walls(result: ComparisonResult, path):
     ax.axvspan(-0.2, 0.2, color="grey", alpha=0.2, label=f"fact 5 reproduced ({cut})")
     ax.set_xlabel(r"stress-rate exponent n, $\tau \propto V^n$")
     ax.legend(fontsize=7, loc="lower right")
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -236,8 +237,7 @@ def summary_text(result: ComparisonResult) -> str:
 
 def write_report(result: ComparisonResult, out_dir) -> list[Path]:
     """Write the figures, summary.csv and summary.json into ``out_dir``."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_folder(out_dir)
     paths = {
         "profiles.png": plot_profiles, "stress_vs_speed.png": plot_stress,
         "fluctuations.png": plot_fluctuations, "regime_map.png": plot_regimes,
@@ -248,12 +248,10 @@ def write_report(result: ComparisonResult, out_dir) -> list[Path]:
         plot(result, out / name)
         written.append(out / name)
     rows = summary_rows(result)
-    tmp = out / ".summary.csv.tmp"
-    with tmp.open("w", newline="") as fh:
+    with atomic_open(out / "summary.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows([{k: ("" if v is None else v) for k, v in r.items()} for r in rows])
-    tmp.replace(out / "summary.csv")
     failures = {"/".join(k): {str(v): e for v, e in s.failures.items()}
                 for k, s in result.sweeps.items() if s.failures}
     write_json(out / "summary.json", {
@@ -267,6 +265,6 @@ def write_report(result: ComparisonResult, out_dir) -> list[Path]:
         "failures": failures,
     })
     written += [out / "summary.csv", out / "summary.json"]
-    (out / "summary.txt").write_text(summary_text(result))
+    write_text(out / "summary.txt", summary_text(result))
     written.append(out / "summary.txt")
     return written

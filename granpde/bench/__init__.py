@@ -16,9 +16,10 @@ Run everything with :func:`run` or ``granpde bench [--quick] [--out DIR]``
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
+
+from .. import _output
 
 __all__ = ["add_parser", "main", "run"]
 
@@ -42,23 +43,20 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
     from . import regularisation, workprecision
 
     start = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _output.prepare_folder(out_dir)
     report = workprecision.run_report(quick, log=log)
     paths = workprecision.write(report, out)
     reg = regularisation.report(quick, log=log)
     paths["regularisation_json"] = out / "regularisation.json"
     paths["regularisation_md"] = out / "regularisation.md"
-    paths["regularisation_json"].write_text(
-        json.dumps(workprecision._jsonable(reg), indent=1))
-    paths["regularisation_md"].write_text(regularisation.markdown(reg))
+    _output.write_json(paths["regularisation_json"], workprecision._jsonable(reg), indent=1)
+    _output.write_text(paths["regularisation_md"], regularisation.markdown(reg))
     if suite if suite is not None else not quick:
         rows = run_suite(log=log)
         paths["hard_cases_json"] = out / "hard_cases.json"
         paths["hard_cases_md"] = out / "hard_cases.md"
-        paths["hard_cases_json"].write_text(json.dumps(workprecision._jsonable(rows),
-                                                       indent=1))
-        paths["hard_cases_md"].write_text(suite_markdown(rows))
+        _output.write_json(paths["hard_cases_json"], workprecision._jsonable(rows), indent=1)
+        _output.write_text(paths["hard_cases_md"], suite_markdown(rows))
     log(f"granpde bench: {'quick' if quick else 'full'} report in "
         f"{time.perf_counter() - start:.0f} s")
     return paths

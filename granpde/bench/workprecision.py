@@ -58,7 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import models
+from .. import _output, models
 from ..analysis.couette import COARSEST, solve_couette
 from ..analysis.richardson import richardson
 from ..solvers.steady import SteadyStateError
@@ -653,7 +653,7 @@ def plot(report: dict, path) -> None:
                           label="hollow: not steady at the time cap"))
     fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8)
     fig.suptitle("granpde work-precision: median wall time against error")
-    fig.savefig(path, dpi=110)
+    _output.save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 
@@ -816,11 +816,10 @@ def _jsonable(obj):
 
 def write(report: dict, out_dir) -> dict[str, Path]:
     """Write workprecision.png, .json and .md into ``out_dir``."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _output.prepare_folder(out_dir)
     paths = {"png": out / "workprecision.png", "json": out / "workprecision.json",
              "md": out / "workprecision.md"}
     plot(report, paths["png"])
-    paths["json"].write_text(json.dumps(_jsonable(report), indent=1))
-    paths["md"].write_text(markdown(report))
+    _output.write_json(paths["json"], _jsonable(report), indent=1)
+    _output.write_text(paths["md"], markdown(report))
     return paths

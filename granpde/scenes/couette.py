@@ -7,6 +7,14 @@ inventory is conserved) or by the **pressure** imposed at the outer wall.
 Walls are no-slip or Johnson-Jackson partial slip, with an adiabatic, fixed
 or Johnson-Jackson temperature condition. The scene decides which terms the
 PDE carries (:attr:`Couette.terms`).
+
+The constructor refuses, with a one-line message naming the argument, what no
+unit system makes sensible (the limits are the module constants below): a gap
+under ``MIN_GAP_DIAMETERS`` or over ``MAX_GAP_DIAMETERS`` grain diameters,
+radii beyond ``MAX_RADIUS`` or ``MAX_RADIUS_RATIO``, more than ``MAX_CELLS``
+cells, scales outside ``SCALE_RANGE`` and, for a pressure-confined cell, an
+estimated inertial number outside ``INERTIAL_RANGE``. Scene files add checks
+on SI magnitudes (:mod:`granpde.schema`).
 """
 
 from __future__ import annotations
@@ -14,12 +22,40 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from .._checks import check_positive, check_range, check_scalar
+from .._checks import check_choice, check_integer, check_positive, check_range, check_scalar
 from ..models import Model
 
 SLIP_CONDITIONS = ("no_slip", "johnson_jackson")
 #: wall speeds beyond this (far beyond any granular flow) are rejected as input errors
 MAX_SPEED = 1e4
+#: fewest grain diameters across the gap: a continuum needs several grains across; narrower
+#: gaps are a few layers of grains (and in a scene file usually a diameter in mm)
+MIN_GAP_DIAMETERS = 4.0
+#: most grain diameters across the gap: the grain scale sets the width of the shear bands
+#: (a few d), which no grid of at most MAX_CELLS cells resolves in a gap 1e5 times wider
+#: (at 2e7 d the solver converged with r^2 tau varying by 49 % across the gap)
+MAX_GAP_DIAMETERS = 1e5
+#: largest radius [m], larger than the Earth's (planar-limit cells use up to 1e6 m)
+MAX_RADIUS = 1e7
+#: largest r_outer / r_inner: 1/r^2 grows by the square of it across the gap
+MAX_RADIUS_RATIO = 1e3
+#: smallest gap / r_outer: the cell faces r_inner + k h must stay distinct in double
+#: precision (the planar-limit cells of granpde.bench use 2e-8)
+MIN_RELATIVE_GAP = 1e-10
+#: most cells: 8192 cells converge to the default tolerance on the default scenes (0.1-0.6 s,
+#: about 20 MB); at 16384 the residual stalls at its round-off floor (about 1e-6, growing
+#: like cells^2) above it, and the second-order error (~cells^-2) is already below what the
+#: residual resolves
+MAX_CELLS = 8192
+#: fewest cells
+MIN_CELLS = 8
+#: range of the inertial number (|V| / gap) d / sqrt(p / rho_s) that a pressure-confined cell
+#: is estimated at before solving: dense flows are 1e-3..1, rapid ones up to ~10; outside
+#: this range the speed or the pressure is off by orders of magnitude (a unit mistake)
+INERTIAL_RANGE = (1e-9, 1e3)
+#: the cell's scales (temperature (d V / gap)^2, stress rho_s (d V / gap)^2, torque
+#: r_outer^2 times the stress) must lie within these, far inside the floating-point range
+SCALE_RANGE = (1e-150, 1e150)
 TEMPERATURE_CONDITIONS = ("adiabatic", "fixed", "johnson_jackson")
 #: pi sqrt(3), the factor of the Johnson-Jackson wall stress and wall heat flux
 JJ_FACTOR = math.pi * math.sqrt(3.0)
@@ -45,15 +81,8 @@ class Wall:
     value: float | None = None
 
     def __post_init__(self):
-        if self.slip not in SLIP_CONDITIONS:
-            msg = f"unknown wall slip condition {self.slip!r}; known: {', '.join(SLIP_CONDITIONS)}"
-            raise ValueError(msg)
-        if self.temperature not in TEMPERATURE_CONDITIONS:
-            msg = (
-                f"unknown wall temperature condition {self.temperature!r}; known: "
-                f"{', '.join(TEMPERATURE_CONDITIONS)}"
-            )
-            raise ValueError(msg)
+        check_choice("slip", self.slip, SLIP_CONDITIONS)
+        check_choice("temperature", self.temperature, TEMPERATURE_CONDITIONS)
         spec = check_scalar("specularity", self.specularity)
         check_range("specularity", spec, 0.0, 1.0, low_open=True)
         e_w = check_scalar("wall_restitution", self.wall_restitution)
@@ -64,7 +93,8 @@ class Wall:
             if self.value is None:
                 msg = "a wall with temperature = 'fixed' needs a value (m^2/s^2)"
                 raise ValueError(msg)
-            object.__setattr__(self, "value", float(check_positive("value", self.value)))
+            value = check_scalar("value", self.value)
+            object.__setattr__(self, "value", float(check_positive("value", value)))
         elif self.value is not None:
             msg = f"value is only used with temperature = 'fixed', not {self.temperature!r}"
             raise ValueError(msg)
@@ -102,17 +132,25 @@ class Couette:
     radial_mobility: float = 1.0
 
     def __post_init__(self):
+        if not isinstance(self.model, Model):
+            msg = f"model must be a granpde Model (see granpde.models), got {self.model!r}"
+            raise ValueError(msg)
         for name in ("r_inner", "r_outer", "wall_speed", "diameter", "density", "outer_speed",
                      "radial_mobility"):
             object.__setattr__(self, name, check_scalar(name, getattr(self, name)))
-        check_positive("r_inner", self.r_inner)
-        check_positive("r_outer", self.r_outer)
+        for name in ("inner", "outer"):
+            if not isinstance(getattr(self, name), Wall):
+                msg = f"{name} must be a Wall, got {getattr(self, name)!r}"
+                raise ValueError(msg)
+        check_range("r_inner", self.r_inner, 0.0, MAX_RADIUS, low_open=True)
+        check_range("r_outer", self.r_outer, 0.0, MAX_RADIUS, low_open=True)
         if self.r_inner >= self.r_outer:
             msg = f"r_inner must be < r_outer, got r_inner={self.r_inner}, r_outer={self.r_outer}"
             raise ValueError(msg)
         check_positive("diameter", self.diameter)
         check_positive("density", self.density)
         check_positive("radial_mobility", self.radial_mobility)
+        self._check_geometry()
         for name in ("wall_speed", "outer_speed"):
             if abs(getattr(self, name)) > MAX_SPEED:
                 msg = f"|{name}| must be <= {MAX_SPEED:g} m/s, got {getattr(self, name)!r}"
@@ -120,9 +158,8 @@ class Couette:
         if self.wall_speed == self.outer_speed:
             msg = "wall_speed must differ from outer_speed: the cell must be sheared"
             raise ValueError(msg)
-        if not isinstance(self.cells, int) or isinstance(self.cells, bool) or self.cells < 8:
-            msg = f"cells must be an integer >= 8, got {self.cells!r}"
-            raise ValueError(msg)
+        object.__setattr__(self, "cells", check_integer("cells", self.cells, MIN_CELLS,
+                                                        MAX_CELLS))
         if not self.model.is_kinetic and (self.inner.slips or self.outer.slips
                                           or self.centrifugal):
             msg = (
@@ -138,16 +175,66 @@ class Couette:
             check_range("fill", fill, 0.0, self.model.nu_max, low_open=True, high_open=True)
             object.__setattr__(self, "fill", fill)
         else:
-            object.__setattr__(self, "pressure", float(check_positive("pressure", self.pressure)))
+            pressure = check_scalar("pressure", self.pressure)
+            object.__setattr__(self, "pressure", float(check_positive("pressure", pressure)))
         if not isinstance(self.centrifugal, bool):
             msg = f"centrifugal must be true or false, got {self.centrifugal!r}"
             raise ValueError(msg)
+        self._check_scales()
         if self.model.is_kinetic and self.model.restitution >= 1.0 and not self._has_heat_sink():
             msg = (
                 "with restitution = 1 the cell has no heat sink: fix a wall temperature or "
                 "use Johnson-Jackson walls with wall_restitution < 1"
             )
             raise ValueError(msg)
+
+    def _check_geometry(self) -> None:
+        """The gap against the grain size and the radii (dimensionless, so the same in
+        any unit system)."""
+        grains = self.gap / self.diameter
+        where = (f"the gap r_outer - r_inner = {self.gap:g} is {grains:.3g} grain diameters "
+                 f"(diameter = {self.diameter:g})")
+        if grains < 1.0:
+            msg = f"{where}: narrower than one grain; are the radii and the diameter in metres?"
+            raise ValueError(msg)
+        if grains < MIN_GAP_DIAMETERS:
+            msg = (f"{where}: a continuum model needs at least {MIN_GAP_DIAMETERS:g}; is the "
+                   "diameter in metres?")
+            raise ValueError(msg)
+        if grains > MAX_GAP_DIAMETERS:
+            msg = (f"{where}: more than {MAX_GAP_DIAMETERS:g}, far beyond what a grid resolves "
+                   "at the grain scale; are the radii and the diameter in metres?")
+            raise ValueError(msg)
+        if self.r_outer > MAX_RADIUS_RATIO * self.r_inner:
+            msg = (f"r_outer / r_inner must be <= {MAX_RADIUS_RATIO:g}, got r_inner = "
+                   f"{self.r_inner:g}, r_outer = {self.r_outer:g}")
+            raise ValueError(msg)
+        if self.gap < MIN_RELATIVE_GAP * self.r_outer:
+            msg = (f"the gap {self.gap:g} is below {MIN_RELATIVE_GAP:g} of r_outer = "
+                   f"{self.r_outer:g}: its cells cannot be told apart in double precision")
+            raise ValueError(msg)
+
+    def _check_scales(self) -> None:
+        """Scales of the solution within the floating-point range, and a plausible inertial
+        number for a pressure-confined cell."""
+        rate = self.speed_scale / self.gap
+        temperature = (self.diameter * rate) ** 2
+        stress = self.density * temperature
+        low, high = SCALE_RANGE
+        for name, value in (("temperature", temperature), ("stress", stress),
+                            ("torque", stress * self.r_outer**2)):
+            if not low <= value <= high:
+                msg = (f"the cell's {name} scale {value:g} (from wall speeds, gap, diameter "
+                       f"and density) is outside [{low:g}, {high:g}]: check their units")
+                raise ValueError(msg)
+        if self.pressure is not None:
+            inertial = rate * self.diameter / math.sqrt(self.pressure / self.density)
+            if not INERTIAL_RANGE[0] <= inertial <= INERTIAL_RANGE[1]:
+                msg = (f"wall speeds, pressure {self.pressure:g} Pa and diameter give an "
+                       f"inertial number (|V| / gap) d / sqrt(p / rho_s) = {inertial:.3g}, "
+                       f"outside [{INERTIAL_RANGE[0]:g}, {INERTIAL_RANGE[1]:g}]: is the "
+                       "pressure in Pa and the speed in m/s?")
+                raise ValueError(msg)
 
     def _has_heat_sink(self) -> bool:
         return any(

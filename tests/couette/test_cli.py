@@ -85,6 +85,7 @@ def only_the_scene_left(folder: Path) -> bool:
 
 def test_solve_writes_json_and_plot(tmp_path, capsys):
     scene_file = write_scene(tmp_path)
+    (tmp_path / "out").mkdir()
     out, png = tmp_path / "out" / "result.json", tmp_path / "profiles.png"
     assert cli.main(["solve", str(scene_file), "--json", str(out), "--plot", str(png)]) == 0
     captured = capsys.readouterr()
@@ -164,7 +165,7 @@ BAD_SCENES = [
     ({"confinement": "fill = 0.63"}, "fill"),  # fill == nu_max
     ({"confinement": "fill = 0.7"}, "fill"),
     ({"confinement": "fill = 0.0"}, "fill"),
-    ({"confinement": "fill = 0.5\npressure = 10.0"}, "exactly one confinement"),
+    ({"confinement": "fill = 0.5\npressure = 10.0"}, "[confinement] needs exactly one of fill or pressure"),
     ({"confinement": "pressure = -5.0"}, "pressure"),
     ({"r_inner": 0.07}, "r_inner must be < r_outer"),
     ({"r_inner": 0.08}, "r_inner must be < r_outer"),
@@ -177,16 +178,16 @@ BAD_SCENES = [
     ({"restitution": 1.0}, "heat sink"),  # e = 1 and adiabatic walls: no steady state
     ({"restitution": '"nan"'}, "restitution"),
     ({"drive": "wall_speed = 0.0"}, "wall_speed"),
-    ({"drive": "wall_speed = 1.0\nomega = 20.0"}, "exactly one of wall_speed"),
+    ({"drive": "wall_speed = 1.0\nomega = 20.0"}, "[drive] needs exactly one of wall_speed or omega"),
     ({"drive": 'wall_speed = "fast"'}, "wall_speed"),
     ({"drive": "wall_speed = 1e300"}, "wall_speed"),  # finite, but overflows (d rate)^2
     ({"model_extra": "colour = 1"}, "colour"),
     ({"wall_extra": "roughness = 1"}, "roughness"),
     ({"wall_extra": "value = 1.0"}, "value"),
     ({"numerics_extra": "tolerance = 1e-8"}, "tolerance"),
-    ({"numerics_extra": "order = 3"}, "order must be one of (2, 4, 6), got 3"),
-    ({"radial": "nope"}, "unknown radial closure 'nope'"),
-    ({"model_extra": "[extra]"}, "unknown key"),
+    ({"numerics_extra": "order = 3"}, "[numerics] order must be one of 2, 4, 6, got 3"),
+    ({"radial": "nope"}, "[model] radial must be one of"),
+    ({"model_extra": "[extra]"}, "unknown section [extra]"),
     ({"model_extra": "beta = ["}, "not valid TOML"),
 ]
 

@@ -1,0 +1,263 @@
+"""The commands of ``granpde`` (:mod:`granpde.cli` runs them): solve, schema, compare,
+bench, table.
+
+Output paths are checked before any work and every file is written atomically
+(:mod:`granpde._output`); a Couette result is checked before it is reported
+(:mod:`granpde.analysis.verify`).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import _output, io, models, schema
+from .bench import add_parser as add_bench_parser
+from .cli import EXIT_BAD_INPUT
+from .scenes.simple_shear import SimpleShear, solve_simple_shear
+from .schema import limits
+
+EXIT_TEXT = """\
+exit status: 0 solved (and the result checked), 1 output pipe closed (| head), 2 bad input
+(one line on stderr), 3 solver failure or a result that fails its own checks (one line
+with the diagnostics), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM). Output paths
+are checked before any work; files are written atomically, so an interrupted run leaves
+no partial or temporary file."""
+#: print the estimated cost of a solve above this many seconds
+NOTICE_SECONDS = 10.0
+
+
+class SolverFailure(RuntimeError):
+    """Raised by solvers that cannot converge; carries diagnostics in its message."""
+
+
+@dataclass
+class Report:
+    """What a solve prints, writes as JSON and (Couette) plots."""
+
+    lines: list[str]
+    data: dict
+    figure: object = field(default=None)
+
+
+def _fmt(value) -> str:
+    return "-" if value is None else f"{value:.4g}"
+
+
+def _table(rows, width: int) -> list[str]:
+    out = []
+    for name, value, unit in rows:
+        text = value if isinstance(value, str) else _fmt(value)
+        out.append(f"  {name:<{width}s} {text:>16s}  {unit}")
+    return out
+
+
+def _solve_simple_shear(scene: SimpleShear, options: dict, args) -> Report:
+    result = solve_simple_shear(scene)
+    rows = [
+        ("temperature", result.temperature, "m^2/s^2"),
+        ("shear_stress", result.shear_stress, "Pa"),
+        ("pressure", result.pressure, "Pa"),
+        ("mu_eff", result.mu_eff, "-"),
+        ("inertial_number", result.inertial_number, "-"),
+        ("T/(d gamma_dot)^2", result.temperature_scaled, "-"),
+        ("tau/(rho d^2 gamma_dot^2)", result.shear_stress_scaled, "-"),
+        ("p/(rho d^2 gamma_dot^2)", result.pressure_scaled, "-"),
+    ]
+    if result.crossover_shear_rate is not None:
+        rows.append(("crossover_shear_rate", result.crossover_shear_rate, "1/s"))
+    lines = [f"homogeneous simple shear, {scene.model.family} model, shear rate "
+             f"{scene.shear_rate:g} 1/s", *_table(rows, 28)]
+    return Report(lines, {**result.as_dict(), "scene": scene.describe()})
+
+
+def _preflight(scene, order: int) -> list[str]:
+    """Refuse a solve that cannot fit in memory; say what a long one will cost."""
+    nbytes, seconds = limits.estimate(scene.cells, order, scene.model.has_friction)
+    available = limits.available_memory()
+    if available is not None and nbytes > 0.5 * available:
+        msg = (f"{scene.cells} cells at order {order} need about "
+               f"{limits.size_text(nbytes)} of memory, more than half of the "
+               f"{limits.size_text(available)} available: use fewer cells")
+        raise io.SceneError(msg)
+    if seconds > NOTICE_SECONDS:
+        return [f"estimated {seconds:.0f} s and {limits.size_text(nbytes)} for "
+                f"{scene.cells} cells at order {order} (after compilation)"]
+    return []
+
+
+def _solve_couette(scene, options: dict, args) -> Report:
+    from .analysis.couette import solve_couette
+    from .analysis.verify import verify_couette
+    from .solvers.mu_i_couette import MuICouetteError
+    from .solvers.steady import TOL, SteadyStateError
+
+    notes = _preflight(scene, options.get("order", 2))
+    for line in notes:  # before the solve, which it is about
+        print(line, flush=True)
+    try:
+        sol = solve_couette(scene, **options)
+    except (SteadyStateError, MuICouetteError) as err:
+        raise SolverFailure(' '.join(str(err).split())) from None
+    check = verify_couette(sol, tol=options.get("tol", TOL))
+    if not check.passed:
+        raise SolverFailure(check.summary())
+    out = sol.to_dict()
+    speeds = f"inner wall {scene.wall_speed:g} m/s"
+    if scene.outer_speed:
+        speeds += f", outer wall {scene.outer_speed:g} m/s"
+    mid = 0.5 * (scene.r_inner + scene.r_outer)
+    rows = [
+        ("shear_stress_inner", out["shear_stress_inner"], "Pa"),
+        ("torque_per_height", out["torque_per_height"], "N"),
+        ("u_theta at mid-gap", float(np.interp(mid, sol.r, sol.u_theta)), "m/s"),
+        ("T at inner wall cell", None if sol.temperature is None else
+         float(sol.temperature[0]), "m^2/s^2"),
+        ("nu range", f"{sol.nu.min():.4f} .. {sol.nu.max():.4f}", "-"),
+        ("mean fill", out["mean_fill"], "-"),
+        ("residual", out["residual"], "-"),
+        ("iterations", out["iterations"], ""),
+        ("seconds", out["seconds"], "s"),
+    ]
+    lines = [f"Couette cell, {scene.model.family} model, {scene.cells} cells, {speeds}, "
+             f"gap {scene.gap_in_diameters():.1f} d", *_table(rows, 24)]
+    return Report(lines, out, sol.plot() if args.plot else None)
+
+
+#: scene kind -> solver (every kind of granpde.schema.KINDS has one)
+SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette}
+
+
+def cmd_solve(args) -> int:
+    kind, scene, options = io.load_scene(args.scene)
+    if args.plot and kind != "couette":
+        msg = "--plot is only available for couette scenes"
+        raise io.SceneError(msg)
+    _check_outputs([args.json, args.plot], protect=[args.scene])
+    report = SOLVERS[kind](scene, options, args)
+    written = []
+    if args.json:
+        written.append(io.write_json(args.json, report.data))
+    if report.figure is not None:
+        written.append(_output.save_figure(report.figure, args.plot, dpi=120))
+        _close(report.figure)
+    print("\n".join([*report.lines, *(f"wrote {p}" for p in written)]))
+    return 0
+
+
+def _check_outputs(paths, protect=()) -> None:
+    given = [p for p in paths if p is not None]
+    _output.check_distinct(*given)
+    for path in given:
+        _output.check_target(path, protect=protect)
+
+
+def _close(fig) -> None:
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+def cmd_table(args) -> int:
+    """Homogeneous-shear table of the model families."""
+    _check_outputs([args.json])
+    rate, d, rho = args.shear_rate, args.diameter, args.density
+    lines = [f"homogeneous simple shear: shear rate {rate:g} 1/s, d = {d:g} m, "
+             f"rho_s = {rho:g} kg/m^3",
+             f"{'family':<14s} {'fill':>5s} {'T [m2/s2]':>11s} {'tau [Pa]':>11s} "
+             f"{'p [Pa]':>11s} {'mu_eff':>7s} {'I':>8s}"]
+    rows = []
+    for family in models.FAMILIES:
+        model = models.build(family)
+        for fill in args.fill:
+            r = solve_simple_shear(SimpleShear(model, fill, rate, d, rho))
+            lines.append(f"{family:<14s} {fill:5.2f} {_fmt(r.temperature):>11s} "
+                         f"{_fmt(r.shear_stress):>11s} {_fmt(r.pressure):>11s} "
+                         f"{r.mu_eff:7.3f} {r.inertial_number:8.3g}")
+            rows.append({"family": family, "fill": fill, **r.as_dict()})
+    if args.json:
+        path = io.write_json(args.json, {"shear_rate": rate, "diameter": d, "density": rho,
+                                         "rows": rows})
+        lines.append(f"wrote {path}")
+    print("\n".join(lines))
+    return 0
+
+
+def cmd_compare(args) -> int:
+    """The paper's comparison: all families in the default Couette cell, figures and tables."""
+    from .analysis.comparison import ComparisonSetup, run_comparison
+    from .analysis.report import summary_text, write_report
+
+    _output.prepare_folder(args.out)
+    setup = ComparisonSetup.quick() if args.quick else ComparisonSetup()
+    g = setup.describe()
+    print(f"comparison cell: gap {g['gap_in_diameters']:g} d (d = {setup.diameter:g} m), "
+          f"fill {setup.fill:g} or pressure {setup.pressure:g} Pa, "
+          f"{len(setup.speeds)} wall speeds {min(setup.speeds):g}..{max(setup.speeds):g} m/s, "
+          f"{setup.cells} cells", flush=True)
+    result = run_comparison(setup, progress=not args.no_progress)
+    print(summary_text(result))
+    for path in write_report(result, args.out):
+        print(f"wrote {path}")
+    return 0
+
+
+def cmd_schema(args) -> int:
+    """The sections and keys of the scene files."""
+    if args.rst:
+        print(schema.to_rst(), end="")
+    else:
+        print(schema.describe(args.kind, args.family), end="")
+    return 0
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line on stderr, exit status 2."""
+
+    def error(self, message):
+        self.exit(EXIT_BAD_INPUT, f"granpde: {message} (see granpde --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    raw = argparse.RawDescriptionHelpFormatter
+    parser = _Parser(
+        prog="granpde", formatter_class=raw,
+        description="granpde: continuum models of dense granular flow on py-pde.\nSolve "
+                    "a scene file, compare the model families in a Couette cell, benchmark.",
+        epilog=EXIT_TEXT)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    solve = sub.add_parser("solve", help="solve a scene file", formatter_class=raw,
+                           description="Solve one scene file and check the result.",
+                           epilog=schema.epilog() + "\n\n" + EXIT_TEXT)
+    solve.add_argument("scene", type=Path, help="TOML scene file")
+    solve.add_argument("--json", type=Path, help="write the result as JSON")
+    solve.add_argument("--plot", type=Path, help="write the profiles as PNG (Couette)")
+    solve.set_defaults(func=cmd_solve)
+    info = sub.add_parser("schema", help="the sections and keys of scene files",
+                          description="Every section and key of the scene files of a kind: "
+                                      "type, unit, default, allowed values, use.")
+    info.add_argument("kind", nargs="?", choices=list(schema.KINDS), help="scene kind")
+    info.add_argument("--family", choices=list(schema.FAMILIES),
+                      help="list the [model] keys of this family")
+    info.add_argument("--rst", action="store_true",
+                      help="the whole schema as reStructuredText tables")
+    info.set_defaults(func=cmd_schema)
+    compare = sub.add_parser("compare", help="the paper's comparison of the model families in "
+                             "a Couette cell (figures, CSV, JSON)")
+    compare.add_argument("--out", type=Path, default=Path("granpde-output"),
+                         help="output folder (default: granpde-output)")
+    compare.add_argument("--quick", action="store_true", help="4 speeds, 60 cells")
+    compare.add_argument("--no-progress", action="store_true", help="no progress bar")
+    compare.set_defaults(func=cmd_compare)
+    add_bench_parser(sub)
+    table = sub.add_parser("table", help="homogeneous-shear table of the model families")
+    table.add_argument("--shear-rate", type=float, default=10.0, help="1/s")
+    table.add_argument("--diameter", type=float, default=1e-3, help="m")
+    table.add_argument("--density", type=float, default=2500.0, help="kg/m^3")
+    table.add_argument("--fill", type=float, nargs="+", default=[0.3, 0.5, 0.55, 0.6])
+    table.add_argument("--json", type=Path, help="write the table as JSON")
+    table.set_defaults(func=cmd_table)
+    return parser

@@ -1,0 +1,274 @@
+"""Every section and key of the scene files, declared once; the [model] keys read from the
+model factories and closure registries."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import inspect
+
+from .. import models
+from .._checks import MAX_ITER, MAX_TOL, MIN_TOL
+from ..closures import REGISTRIES
+from ..scenes.couette import (
+    MAX_CELLS,
+    MAX_RADIUS,
+    MAX_SPEED,
+    MIN_CELLS,
+    SLIP_CONDITIONS,
+    TEMPERATURE_CONDITIONS,
+    Couette,
+    Wall,
+)
+from ..solvers.steady import ORDERS, TOL, solve_steady
+from .limits import (
+    MAX_CELLS_HIGH_ORDER,
+    MAX_PRESSURE,
+    MAX_SHEAR_RATE,
+    MIN_NU_MAX,
+    cells_hint,
+)
+from .types import (
+    BOOLEAN,
+    FRACTION,
+    INTEGER,
+    NONNEGATIVE,
+    NUMBER,
+    POSITIVE,
+    STRING,
+    Key,
+    Kind,
+    Range,
+    Section,
+)
+
+
+def _defaults(cls) -> dict:
+    return {f.name: f.default for f in dataclasses.fields(cls)
+            if f.default is not dataclasses.MISSING}
+
+
+FAMILIES = tuple(models.FACTORIES)
+KINETIC = tuple(f for f in FAMILIES if models.build(f).is_kinetic)
+_COUETTE = _defaults(Couette)
+_WALL = _defaults(Wall)
+_SOLVER = {k: p.default for k, p in inspect.signature(solve_steady).parameters.items()}
+_RESTITUTION = inspect.signature(models.FACTORIES[KINETIC[0]]).parameters["restitution"].default
+
+# -- the keys --------------------------------------------------------------------------
+
+MATERIAL = Section("material", (
+    Key("diameter", NUMBER, "grain diameter d", "m", range=POSITIVE),
+    Key("density", NUMBER, "grain (solid) density rho_s", "kg/m^3", range=POSITIVE),
+    Key("restitution", NUMBER, "coefficient of restitution e of grain collisions",
+        default=_RESTITUTION, range=FRACTION, families=KINETIC),
+), "the grains", required=True, required_keys=("diameter", "density"))
+
+GEOMETRY = Section("geometry", (
+    Key("r_inner", NUMBER, "radius of the inner cylinder", "m",
+        range=Range(0.0, MAX_RADIUS, low_open=True)),
+    Key("r_outer", NUMBER, "radius of the outer cylinder (> r_inner)", "m",
+        range=Range(0.0, MAX_RADIUS, low_open=True)),
+), "the annular gap between two coaxial cylinders", required=True,
+    required_keys=("r_inner", "r_outer"))
+
+_SPEEDS = Range(-MAX_SPEED, MAX_SPEED)
+COUETTE_DRIVE = Section("drive", (
+    Key("wall_speed", NUMBER, "surface speed of the inner cylinder (negative: clockwise)",
+        "m/s", range=_SPEEDS),
+    Key("omega", NUMBER, "angular velocity of the inner cylinder (instead of wall_speed)",
+        "1/s"),
+    Key("outer_speed", NUMBER, "surface speed of the outer cylinder", "m/s",
+        default=_COUETTE["outer_speed"], range=_SPEEDS),
+), "the moving walls", required=True, one_of=(("wall_speed", "omega"),))
+
+SHEAR_DRIVE = Section("drive", (
+    Key("shear_rate", NUMBER, "uniform shear rate", "1/s",
+        range=Range(0.0, MAX_SHEAR_RATE, low_open=True)),
+), "the imposed shear", required=True, required_keys=("shear_rate",))
+
+_FILL = Key("fill", NUMBER, "mean solids fraction (below the model's nu_max)",
+            range=Range(0.0, models.NU_MAX_BOUND, low_open=True, high_open=True))
+SHEAR_CONFINEMENT = Section("confinement", (_FILL,), "the solids fraction of the sheared "
+                            "material", required=True, required_keys=("fill",))
+COUETTE_CONFINEMENT = Section("confinement", (
+    _FILL,
+    Key("pressure", NUMBER, "pressure imposed at the outer wall (material free to dilate)",
+        "Pa", range=Range(0.0, MAX_PRESSURE, low_open=True)),
+), "closed cell at a fill, or open to a pressure", required=True,
+    one_of=(("fill", "pressure"),))
+
+
+def _wall(side: str) -> Section:
+    jj = (("slip", ("johnson_jackson",)), ("temperature", ("johnson_jackson",)))
+    return Section(f"walls.{side}", (
+        Key("slip", STRING, "no slip, or Johnson-Jackson partial slip",
+            default=_WALL["slip"], choices=SLIP_CONDITIONS),
+        Key("temperature", STRING, "granular-temperature condition: zero flux, a fixed "
+            "value, or Johnson-Jackson slip heating minus wall dissipation",
+            default=_WALL["temperature"], choices=TEMPERATURE_CONDITIONS, families=KINETIC),
+        Key("specularity", NUMBER, "Johnson-Jackson specularity coefficient",
+            default=_WALL["specularity"], range=FRACTION, families=KINETIC, when=jj),
+        Key("wall_restitution", NUMBER, "particle-wall restitution",
+            default=_WALL["wall_restitution"], range=FRACTION, families=KINETIC, when=jj),
+        Key("value", NUMBER, "the fixed wall temperature", "m^2/s^2", range=POSITIVE,
+            families=KINETIC, when=(("temperature", ("fixed",)),)),
+    ), f"boundary conditions of the {side} cylinder (default: no slip, adiabatic)")
+
+
+PHYSICS = Section("physics", (
+    Key("centrifugal", BOOLEAN, "keep the centrifugal term rho nu u^2 / r of the radial "
+        "balance", default=_COUETTE["centrifugal"], families=KINETIC),
+), "optional terms")
+
+NUMERICS = Section("numerics", (
+    Key("cells", INTEGER, "number of finite-volume cells across the gap",
+        default=_COUETTE["cells"], range=Range(MIN_CELLS, MAX_CELLS), hint=cells_hint),
+    Key("radial_mobility", NUMBER, "scale of the radial solids flux (pseudo-time only; "
+        "the steady state does not depend on it)", default=_COUETTE["radial_mobility"],
+        range=Range(0.0, 1e6, low_open=True), families=KINETIC),
+    Key("tol", NUMBER, "steady residual threshold (max |rate| x time scale)",
+        default=TOL, range=Range(MIN_TOL, MAX_TOL), families=KINETIC),
+    Key("max_iter", INTEGER, "most pseudo-time steps", default=_SOLVER["max_iter"],
+        range=Range(1, MAX_ITER), families=KINETIC),
+    Key("order", INTEGER, "order of the steady discretisation (4 and 6: kinetic models "
+        f"without friction, at most {MAX_CELLS_HIGH_ORDER} cells)",
+        default=_SOLVER["order"],
+        choices=ORDERS, families=KINETIC),
+), "grid and steady solver")
+
+# -- model keys, read from the factories and closure registries -------------------------
+#: option values the factories check themselves (no registry lists them)
+OPTION_CHOICES = {"form": ("B1", "B2", "B3")}
+#: units of model keys (the rest are dimensionless)
+MODEL_UNITS = {"friction_angle_deg": "deg", "shear_rate_reg": "1/s", "fr": "Pa",
+               "coefficient": "Pa"}
+#: allowed ranges of model keys, by name (the models check these and more; a key not
+#: listed here is any finite number, checked by its model)
+MODEL_RANGES = {
+    "nu_max": Range(MIN_NU_MAX, models.NU_MAX_BOUND),
+    "dilatancy": POSITIVE,
+    "friction_angle_deg": Range(0.0, 90.0, low_open=True, high_open=True),
+    "shear_rate_reg": POSITIVE,
+    "beta": Range(1.0, 10.0),
+    "mu_s": POSITIVE, "mu_2": POSITIVE, "i_0": POSITIVE,
+    "fr": POSITIVE, "coefficient": POSITIVE, "c_eta": POSITIVE, "g0_ref": POSITIVE,
+    "alpha": NONNEGATIVE, "n": NONNEGATIVE, "p": NONNEGATIVE, "exponent": NONNEGATIVE,
+    "delta": NONNEGATIVE,
+    "nu_min": Range(0.0, models.NU_MAX_BOUND, high_open=True),
+    "nu_freeze": Range(0.0, models.NU_MAX_BOUND, high_open=True),
+}
+MODEL_DESCRIPTIONS = {
+    "family": "the model family",
+    "nu_max": "packing limit (random close packing)",
+    "form": "form of the divergent viscosity (physics reference: Bocquet et al. 2001)",
+    "dilatancy": "slope a of the dilatancy law nu = nu_max - a I",
+    "friction_angle_deg": "internal friction angle",
+    "shear_rate_reg": "regularisation of the frictional viscosity (Coulomb limit at 0)",
+}
+
+
+def _role(family: str, keyword: str, default) -> str | None:
+    """The closure registry a string keyword of a factory chooses from, if any."""
+    if keyword in REGISTRIES:
+        return keyword
+    owners = [role for role, reg in REGISTRIES.items() if default in reg.items]
+    return owners[0] if len(owners) == 1 else None
+
+
+def _settable(family: str, choice: dict, name: str, value: float) -> bool:
+    try:
+        models.build(family, **choice, **{name: value})
+    except ValueError:
+        return False
+    return True
+
+
+@functools.cache
+def model_keys(family: str) -> tuple[Key, ...]:
+    """The ``[model]`` keys of ``family``: its factory's keywords and the settable
+    parameters of every closure a file can choose (each used when that closure is)."""
+    params = inspect.signature(models.FACTORIES[family]).parameters
+    options = {k: p.default for k, p in params.items()
+               if p.kind is not p.VAR_KEYWORD and k != "restitution"}
+    keys = [Key("family", STRING, MODEL_DESCRIPTIONS["family"], choices=FAMILIES)]
+    strings = {}
+    for name, default in options.items():
+        if isinstance(default, str):
+            role = _role(family, name, default)
+            choices = REGISTRIES[role].names() if role else OPTION_CHOICES.get(name)
+            if choices is not None:
+                choices = tuple(c for c in choices if _settable(family, {}, name, c))
+                strings[name] = choices
+            what = (f"{role} closure (granpde.closures)" if role else
+                    MODEL_DESCRIPTIONS.get(name, f"option of the {family} model"))
+            keys.append(Key(name, STRING, what, default=default, choices=choices))
+        else:
+            keys.append(Key(name, NUMBER, MODEL_DESCRIPTIONS.get(name, f"option of the "
+                                                                   f"{family} model"),
+                            MODEL_UNITS.get(name, "-"), default=default,
+                            range=MODEL_RANGES.get(name)))
+    keys += _closure_keys(family, strings, set(options))
+    return tuple(keys)
+
+
+def _closure_keys(family: str, strings: dict, options: set) -> list[Key]:
+    """Closure parameters: ``{name: Key}`` with the choices of the string keywords under
+    which each is settable (the others at their defaults)."""
+    def present(choice: dict) -> dict:
+        model = models.build(family, **choice)
+        out = {}
+        for role, ch in model.choices.items():
+            for name, value in zip(ch.closure.params, ch.par, strict=True):
+                if name not in options and _settable(family, choice, name, value):
+                    out[name] = (value, role, ch.closure.name)
+        return out
+
+    base = present({})
+    found: dict[str, dict] = {}
+    for keyword, choices in strings.items():
+        for choice in choices:
+            for name, info in present({keyword: choice}).items():
+                found.setdefault(name, {"info": info, "by": {}})
+                found[name]["by"].setdefault(keyword, []).append(choice)
+    keys = []
+    for name, entry in found.items():
+        by = entry["by"]
+        if name in base:  # conditional only on keywords whose other choices drop it
+            when = tuple((k, tuple(v)) for k, v in by.items() if len(v) < len(strings[k]))
+            when = when if len(when) == 1 else ()
+            value, role, closure = base[name]
+        else:
+            when = tuple((k, tuple(v)) for k, v in by.items())
+            value, role, closure = entry["info"]
+        owner = "closures" if when and len(when[0][1]) > 1 else f"closure {closure}"
+        keys.append(Key(name, NUMBER, f"parameter of the {role} {owner}",
+                        MODEL_UNITS.get(name, "-"), default=value,
+                        range=MODEL_RANGES.get(name), when=when))
+    return keys
+
+
+def model_section(family: str) -> Section:
+    return Section("model", model_keys(family), f"the {family} model: closures and "
+                   "parameters", required=True, required_keys=("family",))
+
+
+# -- the kinds ----------------------------------------------------------------------------
+KINDS: dict[str, Kind] = {k.name: k for k in (
+    Kind("simple_shear", "homogeneous simple shear: the exact steady state",
+         (SHEAR_DRIVE, MATERIAL, SHEAR_CONFINEMENT), "simple_shear.toml"),
+    Kind("couette", "the Couette cell: granular material between coaxial cylinders",
+         (GEOMETRY, COUETTE_DRIVE, MATERIAL, COUETTE_CONFINEMENT, _wall("inner"),
+          _wall("outer"), PHYSICS, NUMERICS), "couette_divergence.toml"),
+)}
+#: [scene], the first section of every kind
+SCENE = Section("scene", (
+    Key("kind", STRING, "the scene kind", choices=tuple(KINDS)),
+    Key("name", STRING, "a free label (not used by the solver)"),
+), "what the file describes", required=True, required_keys=("kind",))
+
+
+def sections(kind: str, family: str) -> tuple[Section, ...]:
+    """Every section of ``kind``: [scene], the kind's own, and [model] with the keys of
+    ``family``."""
+    return (SCENE, *KINDS[kind].sections, model_section(family))
