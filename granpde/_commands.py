@@ -209,6 +209,12 @@ def cmd_schema(args) -> int:
     """The sections and keys of the scene files."""
     if args.rst:
         print(schema.to_rst(), end="")
+    elif args.example:
+        if args.kind is None:
+            msg = "--example needs a scene kind (granpde schema KIND --example)"
+            raise io.SceneError(msg)
+        data = schema.example_data(args.kind, args.family or schema.FAMILIES[0])
+        print(io.dump_toml(data), end="")
     else:
         print(schema.describe(args.kind, args.family), end="")
     return 0
@@ -242,6 +248,8 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("kind", nargs="?", choices=list(schema.KINDS), help="scene kind")
     info.add_argument("--family", choices=list(schema.FAMILIES),
                       help="list the [model] keys of this family")
+    info.add_argument("--example", action="store_true",
+                      help="a minimal valid scene file of KIND (and --family) as TOML")
     info.add_argument("--rst", action="store_true",
                       help="the whole schema as reStructuredText tables")
     info.set_defaults(func=cmd_schema)

@@ -26,26 +26,50 @@ class Terminated(BaseException):
     """SIGTERM, raised where the program is so that files are cleaned up as on Ctrl-C."""
 
 
+#: delay before an interrupt swallowed by a callback from C is delivered again [s]
+REDELIVER_DELAY = 0.05
+
+
 @contextlib.contextmanager
-def _terminate_as_exception():
-    """SIGTERM raises :class:`Terminated` (main thread only), restored afterwards."""
+def _signals_as_exceptions():
+    """SIGTERM raises :class:`Terminated` (main thread only); an interrupt that lands in a
+    callback from C (numba's compiler calls Python back through ctypes), where Python would
+    print it and carry on, is delivered again once the callback has returned. Both are
+    restored afterwards."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    timers: list[threading.Timer] = []
+    main = threading.main_thread().ident
 
     def handler(signum, frame):
         raise Terminated
 
-    previous = signal.signal(signal.SIGTERM, handler)
+    def unraisable(info):
+        if isinstance(info.exc_value, KeyboardInterrupt | Terminated):
+            sig = signal.SIGINT if isinstance(info.exc_value, KeyboardInterrupt) else \
+                signal.SIGTERM
+            timer = threading.Timer(REDELIVER_DELAY, signal.pthread_kill, (main, sig))
+            timer.daemon = True
+            timers.append(timer)
+            timer.start()
+        else:
+            hook(info)
+
+    previous, hook = signal.signal(signal.SIGTERM, handler), sys.unraisablehook
+    sys.unraisablehook = unraisable
     try:
         yield
     finally:
+        for timer in timers:
+            timer.cancel()
+        sys.unraisablehook = hook
         signal.signal(signal.SIGTERM, previous)
 
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        with _terminate_as_exception():
+        with _signals_as_exceptions():
             from ._commands import SolverFailure, build_parser
 
             args = build_parser().parse_args(argv)

@@ -9,7 +9,6 @@ scene, whose constructor checks what no unit system makes sensible. Every error 
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
@@ -124,8 +123,16 @@ def scene_kind(data: dict) -> str:
 _BARE = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
+def _toml_string(text: str) -> str:
+    """A TOML basic string: quotes and backslashes escaped, control characters (DEL
+    included, which JSON leaves alone) as \\uXXXX."""
+    body = "".join(f"\\{c}" if c in '"\\' else f"\\u{ord(c):04x}"
+                   if ord(c) < 0x20 or ord(c) == 0x7F else c for c in text)
+    return f'"{body}"'
+
+
 def _toml_key(key: str) -> str:
-    return key if _BARE.match(key) else json.dumps(key, ensure_ascii=False)
+    return key if _BARE.match(key) else _toml_string(key)
 
 
 def _toml_value(value) -> str:
@@ -137,7 +144,7 @@ def _toml_value(value) -> str:
         return repr(value) if math.isfinite(value) else ("nan" if value != value else
                                                           "inf" if value > 0 else "-inf")
     if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
+        return _toml_string(value)
     if isinstance(value, list | tuple):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if isinstance(value, dict):

@@ -21,13 +21,23 @@ keys declared here and declaring new ones beside them), its builder in
 :data:`granpde.io.BUILDERS` and its solver in :data:`granpde.cli.SOLVERS`.
 """
 
-from .keys import FAMILIES, KINDS, KINETIC, SCENE, model_keys, model_section, sections
+from .keys import (
+    FAMILIES,
+    KINDS,
+    KINETIC,
+    example_data,
+    model_keys,
+    model_section,
+    scene_section,
+    sections,
+)
 from .render import describe, epilog, to_rst
 from .types import BOOLEAN, INTEGER, NUMBER, STRING, Key, Kind, Range, Rule, SceneError, Section
 from .validate import RULES, ValidScene, validate
 
 __all__ = [
-    "BOOLEAN", "FAMILIES", "INTEGER", "KINDS", "KINETIC", "NUMBER", "RULES", "SCENE", "STRING",
-    "Key", "Kind", "Range", "Rule", "SceneError", "Section", "ValidScene", "describe",
-    "epilog", "model_keys", "model_section", "sections", "to_rst", "validate",
+    "BOOLEAN", "FAMILIES", "INTEGER", "KINDS", "KINETIC", "NUMBER", "RULES", "STRING", "Key",
+    "Kind", "Range", "Rule", "SceneError", "Section", "ValidScene", "describe", "epilog",
+    "example_data", "model_keys", "model_section", "scene_section", "sections", "to_rst",
+    "validate",
 ]

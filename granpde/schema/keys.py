@@ -58,43 +58,45 @@ _RESTITUTION = inspect.signature(models.FACTORIES[KINETIC[0]]).parameters["resti
 # -- the keys --------------------------------------------------------------------------
 
 MATERIAL = Section("material", (
-    Key("diameter", NUMBER, "grain diameter d", "m", range=POSITIVE),
-    Key("density", NUMBER, "grain (solid) density rho_s", "kg/m^3", range=POSITIVE),
+    Key("diameter", NUMBER, "grain diameter d", "m", range=POSITIVE, example=2e-3),
+    Key("density", NUMBER, "grain (solid) density rho_s", "kg/m^3", range=POSITIVE,
+        example=2500.0),
     Key("restitution", NUMBER, "coefficient of restitution e of grain collisions",
         default=_RESTITUTION, range=FRACTION, families=KINETIC),
 ), "the grains", required=True, required_keys=("diameter", "density"))
 
 GEOMETRY = Section("geometry", (
     Key("r_inner", NUMBER, "radius of the inner cylinder", "m",
-        range=Range(0.0, MAX_RADIUS, low_open=True)),
+        range=Range(0.0, MAX_RADIUS, low_open=True), example=0.05),
     Key("r_outer", NUMBER, "radius of the outer cylinder (> r_inner)", "m",
-        range=Range(0.0, MAX_RADIUS, low_open=True)),
+        range=Range(0.0, MAX_RADIUS, low_open=True), example=0.07),
 ), "the annular gap between two coaxial cylinders", required=True,
     required_keys=("r_inner", "r_outer"))
 
 _SPEEDS = Range(-MAX_SPEED, MAX_SPEED)
 COUETTE_DRIVE = Section("drive", (
     Key("wall_speed", NUMBER, "surface speed of the inner cylinder (negative: clockwise)",
-        "m/s", range=_SPEEDS),
+        "m/s", range=_SPEEDS, example=1.0),
     Key("omega", NUMBER, "angular velocity of the inner cylinder (instead of wall_speed)",
-        "1/s"),
+        "1/s", example=20.0),
     Key("outer_speed", NUMBER, "surface speed of the outer cylinder", "m/s",
         default=_COUETTE["outer_speed"], range=_SPEEDS),
 ), "the moving walls", required=True, one_of=(("wall_speed", "omega"),))
 
 SHEAR_DRIVE = Section("drive", (
     Key("shear_rate", NUMBER, "uniform shear rate", "1/s",
-        range=Range(0.0, MAX_SHEAR_RATE, low_open=True)),
+        range=Range(0.0, MAX_SHEAR_RATE, low_open=True), example=10.0),
 ), "the imposed shear", required=True, required_keys=("shear_rate",))
 
 _FILL = Key("fill", NUMBER, "mean solids fraction (below the model's nu_max)",
-            range=Range(0.0, models.NU_MAX_BOUND, low_open=True, high_open=True))
+            range=Range(0.0, models.NU_MAX_BOUND, low_open=True, high_open=True),
+            example=0.55)
 SHEAR_CONFINEMENT = Section("confinement", (_FILL,), "the solids fraction of the sheared "
                             "material", required=True, required_keys=("fill",))
 COUETTE_CONFINEMENT = Section("confinement", (
     _FILL,
     Key("pressure", NUMBER, "pressure imposed at the outer wall (material free to dilate)",
-        "Pa", range=Range(0.0, MAX_PRESSURE, low_open=True)),
+        "Pa", range=Range(0.0, MAX_PRESSURE, low_open=True), example=100.0),
 ), "closed cell at a fill, or open to a pressure", required=True,
     one_of=(("fill", "pressure"),))
 
@@ -102,8 +104,8 @@ COUETTE_CONFINEMENT = Section("confinement", (
 def _wall(side: str) -> Section:
     jj = (("slip", ("johnson_jackson",)), ("temperature", ("johnson_jackson",)))
     return Section(f"walls.{side}", (
-        Key("slip", STRING, "no slip, or Johnson-Jackson partial slip",
-            default=_WALL["slip"], choices=SLIP_CONDITIONS),
+        Key("slip", STRING, "no slip, or Johnson-Jackson partial slip (mu_i: always no slip)",
+            default=_WALL["slip"], choices=SLIP_CONDITIONS, families=KINETIC),
         Key("temperature", STRING, "granular-temperature condition: zero flux, a fixed "
             "value, or Johnson-Jackson slip heating minus wall dissipation",
             default=_WALL["temperature"], choices=TEMPERATURE_CONDITIONS, families=KINETIC),
@@ -112,7 +114,7 @@ def _wall(side: str) -> Section:
         Key("wall_restitution", NUMBER, "particle-wall restitution",
             default=_WALL["wall_restitution"], range=FRACTION, families=KINETIC, when=jj),
         Key("value", NUMBER, "the fixed wall temperature", "m^2/s^2", range=POSITIVE,
-            families=KINETIC, when=(("temperature", ("fixed",)),)),
+            families=KINETIC, when=(("temperature", ("fixed",)),), example=1e-3),
     ), f"boundary conditions of the {side} cylinder (default: no slip, adiabatic)")
 
 
@@ -261,14 +263,33 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          (GEOMETRY, COUETTE_DRIVE, MATERIAL, COUETTE_CONFINEMENT, _wall("inner"),
           _wall("outer"), PHYSICS, NUMERICS), "couette_divergence.toml"),
 )}
-#: [scene], the first section of every kind
-SCENE = Section("scene", (
-    Key("kind", STRING, "the scene kind", choices=tuple(KINDS)),
-    Key("name", STRING, "a free label (not used by the solver)"),
-), "what the file describes", required=True, required_keys=("kind",))
+def scene_section() -> Section:
+    """[scene], the first section of every kind (its kind choices are :data:`KINDS`)."""
+    return Section("scene", (
+        Key("kind", STRING, "the scene kind", choices=tuple(KINDS)),
+        Key("name", STRING, "a free label (not used by the solver)",
+            example="my scene"),
+    ), "what the file describes", required=True, required_keys=("kind",))
 
 
 def sections(kind: str, family: str) -> tuple[Section, ...]:
     """Every section of ``kind``: [scene], the kind's own, and [model] with the keys of
     ``family``."""
-    return (SCENE, *KINDS[kind].sections, model_section(family))
+    return (scene_section(), *KINDS[kind].sections, model_section(family))
+
+
+def example_data(kind: str, family: str) -> dict:
+    """A minimal valid scene file of ``kind`` and ``family`` as data: the required sections
+    with their required keys (the first of each exactly-one group) at their example values."""
+    out: dict = {}
+    for sec in sections(kind, family):
+        if not sec.required:
+            continue
+        names = [*sec.required_keys, *(group[0] for group in sec.one_of)]
+        table = {n: sec.key(n).example for n in names}
+        if sec.name == "scene":
+            table["kind"] = kind
+        elif sec.name == "model":
+            table["family"] = family
+        out[sec.name] = table
+    return out

@@ -66,6 +66,7 @@ class Key:
             section has one of the values (absent keys count with their defaults); a used
             conditional key without a default is required.
         hint: more words for the message of a refused value (``hint(value)``).
+        example: a typical value, for the documentation and :func:`example_data`.
     """
 
     name: str
@@ -79,6 +80,8 @@ class Key:
     when: tuple[tuple[str, tuple], ...] = ()
     #: ``hint(value) -> str`` appended to the message of a refused value
     hint: Callable[[object], str] | None = None
+    #: a typical value (documentation, minimal example files)
+    example: object = None
 
     def expected(self) -> str:
         """What a valid value looks like (for messages and tables)."""

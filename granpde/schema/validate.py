@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from .. import models
 from .._checks import _short
-from .keys import FAMILIES, SCENE, model_keys, sections
+from .keys import FAMILIES, model_keys, scene_section, sections
 from .limits import (
     MAX_CELLS_HIGH_ORDER,
     MAX_DENSITY,
@@ -30,6 +30,8 @@ class ValidScene:
     family: str
     values: dict[str, dict]
     model: models.Model
+    #: (section, key) of every key this scene uses (given or not)
+    used: frozenset[tuple[str, str]] = frozenset()
 
     def get(self, section: str, key: str):
         """A key's value, its default where absent (None where it has none)."""
@@ -71,15 +73,18 @@ def _validate(data) -> ValidScene:
         msg = f"a scene file is a table of sections, got {_short(data)}"
         raise SceneError(msg)
     scene = _table("scene", data.get("scene"), required=True)
-    kind = _value("[scene]", SCENE.key("kind"), scene.get("kind"), missing=True)
+    kind = _value("[scene]", scene_section().key("kind"), scene.get("kind"), missing=True)
     model_table = _table("model", data.get("model"), required=True)
     family = _value("[model]", model_keys(FAMILIES[0])[0], model_table.get("family"),
                     missing=True)
     all_sections = sections(kind, family)
     _check_layout(kind, data, all_sections)
-    values = {sec.name: _section(sec, _lookup(data, sec.name), family) for sec in all_sections}
+    values, used = {}, set()
+    for sec in all_sections:
+        values[sec.name], names = _section(sec, _lookup(data, sec.name), family)
+        used.update((sec.name, n) for n in names)
     model = _build_model(family, values["model"], values["material"])
-    valid = ValidScene(kind, family, values, model)
+    valid = ValidScene(kind, family, values, model, frozenset(used))
     for rule in RULES:
         if kind in rule.kinds and (msg := rule.check(valid)):
             raise SceneError(msg)
@@ -148,9 +153,9 @@ def _value(ref: str, key: Key, value, missing: bool = False):
     return float(value) if key.type == NUMBER else value
 
 
-def _section(sec: Section, table, family: str) -> dict:
-    """The checked values of one section; ``context`` holds the defaults too (the
-    conditions of conditional keys read it)."""
+def _section(sec: Section, table, family: str) -> tuple[dict, list[str]]:
+    """The checked values of one section and the names of the keys it uses; ``context``
+    holds the defaults too (the conditions of conditional keys read it)."""
     ref = f"[{sec.name}]"
     table = _table(sec.name, table, required=sec.required)
     keys = {k.name: k for k in sec.keys}
@@ -172,7 +177,7 @@ def _section(sec: Section, table, family: str) -> dict:
         if name not in keys:
             note = f" for family {family}" if sec.name == "model" else ""
             msg = (f"unknown key {name!r} in {ref}{note}; valid: "
-                   + ", ".join(_valid_here(sec, family, context)))
+                   + (", ".join(_valid_here(sec, family, context)) or "none"))
             raise SceneError(msg)
     for name in sec.required_keys:
         if name not in table:
@@ -184,7 +189,7 @@ def _section(sec: Section, table, family: str) -> dict:
             msg = f"{ref} needs exactly one of {' or '.join(group)}" + (
                 f", got {' and '.join(given)}" if given else "")
             raise SceneError(msg)
-    return values
+    return values, _valid_here(sec, family, context)
 
 
 def _used(key: Key, family: str, context: dict) -> bool:
@@ -194,12 +199,12 @@ def _used(key: Key, family: str, context: dict) -> bool:
 
 
 def _valid_here(sec: Section, family: str, context: dict) -> list[str]:
-    return [k.name for k in sec.keys if _used(k, family, context)] or ["none"]
+    return [k.name for k in sec.keys if _used(k, family, context)]
 
 
 def _unused(sec: Section, key: Key, family: str, context: dict) -> str:
     ref = f"[{sec.name}] {key.name}"
-    valid = ", ".join(_valid_here(sec, family, context))
+    valid = ", ".join(_valid_here(sec, family, context)) or "none"
     if key.families is not None and family not in key.families:
         return (f"{ref} is not used by the {family} family (only by "
                 f"{', '.join(key.families)}); valid here: {valid}")

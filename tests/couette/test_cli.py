@@ -165,7 +165,8 @@ BAD_SCENES = [
     ({"confinement": "fill = 0.63"}, "fill"),  # fill == nu_max
     ({"confinement": "fill = 0.7"}, "fill"),
     ({"confinement": "fill = 0.0"}, "fill"),
-    ({"confinement": "fill = 0.5\npressure = 10.0"}, "[confinement] needs exactly one of fill or pressure"),
+    ({"confinement": "fill = 0.5\npressure = 10.0"},
+     "[confinement] needs exactly one of fill or pressure"),
     ({"confinement": "pressure = -5.0"}, "pressure"),
     ({"r_inner": 0.07}, "r_inner must be < r_outer"),
     ({"r_inner": 0.08}, "r_inner must be < r_outer"),
@@ -178,7 +179,8 @@ BAD_SCENES = [
     ({"restitution": 1.0}, "heat sink"),  # e = 1 and adiabatic walls: no steady state
     ({"restitution": '"nan"'}, "restitution"),
     ({"drive": "wall_speed = 0.0"}, "wall_speed"),
-    ({"drive": "wall_speed = 1.0\nomega = 20.0"}, "[drive] needs exactly one of wall_speed or omega"),
+    ({"drive": "wall_speed = 1.0\nomega = 20.0"},
+     "[drive] needs exactly one of wall_speed or omega"),
     ({"drive": 'wall_speed = "fast"'}, "wall_speed"),
     ({"drive": "wall_speed = 1e300"}, "wall_speed"),  # finite, but overflows (d rate)^2
     ({"model_extra": "colour = 1"}, "colour"),
