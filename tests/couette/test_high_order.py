@@ -94,7 +94,7 @@ def test_stencils_refuse_other_orders_and_too_few_cells():
 @given(log_uniform(1e-3, 1.0), log_uniform(1e-3, 0.5), st.integers(12, 200),
        st.lists(st.floats(-1.0, 1.0), min_size=5, max_size=5))
 def test_fill_weights_integrate_polynomial_fractions_exactly(order, r_in, gap, cells, c):
-    s = scene("ktgf", r_inner=r_in, r_outer=r_in + gap, cells=cells)
+    s = scene("ktgf", r_inner=r_in, r_outer=r_in + gap, cells=cells, diameter=gap / 10)
     x = (np.arange(cells) + 0.5) / cells  # nu(r) of degree order - 2 in (r - r_in)/gap
     coef = [0.3] + [0.05 * v for v in c[:order - 2]]
     nu = sum(ck * x**k for k, ck in enumerate(coef))
