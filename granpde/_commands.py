@@ -101,7 +101,7 @@ def _solve_couette(scene, options: dict, args) -> Report:
     try:
         sol = solve_couette(scene, **options)
     except (SteadyStateError, MuICouetteError) as err:
-        raise SolverFailure(' '.join(str(err).split())) from None
+        raise SolverFailure(str(err)) from None
     check = verify_couette(sol, tol=options.get("tol", TOL))
     if not check.passed:
         raise SolverFailure(check.summary())

@@ -65,8 +65,12 @@ def write_json(path: str | os.PathLike, data, *, indent: int | None = 2) -> Path
     return write_text(path, json.dumps(data, indent=indent, allow_nan=False) + "\n")
 
 
-def save_figure(fig, path: str | os.PathLike, **kwargs) -> Path:
-    """``fig.savefig(path, **kwargs)`` atomically; the format follows the suffix."""
+def save_figure(fig, path, **kwargs):
+    """``fig.savefig(path, **kwargs)`` atomically; the format follows the suffix. A file
+    object (``io.BytesIO``, an open file) is written to directly."""
+    if hasattr(path, "write"):
+        fig.savefig(path, **kwargs)
+        return path
     path = Path(path)
     fmt = kwargs.pop("format", None) or path.suffix.lstrip(".").lower() or "png"
     with atomic_open(path, "wb") as fh:

@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 import time
+from io import BytesIO
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -65,6 +66,10 @@ def test_writers_give_ordinary_modes_and_leave_no_temporary_file(tmp_path):
         assert path.stat().st_mode & 0o777 == MODE, path
     assert json.loads((tmp_path / "b.json").read_text()) == {"x": [1, 2.5]}
     assert (tmp_path / "c.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    buffer = BytesIO()  # a file object is written to directly (notebooks show figures so)
+    assert _output.save_figure(fig, buffer, format="png") is buffer
+    assert buffer.getvalue()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert files(tmp_path) == ["a.txt", "b.json", "c.png", "d.json", "e.csv"]
 
 
 def test_an_interrupted_write_keeps_the_old_file(tmp_path):

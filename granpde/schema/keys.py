@@ -128,7 +128,7 @@ NUMERICS = Section("numerics", (
         default=_COUETTE["cells"], range=Range(MIN_CELLS, MAX_CELLS), hint=cells_hint),
     Key("radial_mobility", NUMBER, "scale of the radial solids flux (pseudo-time only; "
         "the steady state does not depend on it)", default=_COUETTE["radial_mobility"],
-        range=Range(0.0, 1e6, low_open=True), families=KINETIC),
+        range=POSITIVE, families=KINETIC),
     Key("tol", NUMBER, "steady residual threshold (max |rate| x time scale)",
         default=TOL, range=Range(MIN_TOL, MAX_TOL), families=KINETIC),
     Key("max_iter", INTEGER, "most pseudo-time steps", default=_SOLVER["max_iter"],
@@ -170,6 +170,10 @@ MODEL_DESCRIPTIONS = {
 }
 
 
+#: [model] family, the first key of every [model] section
+FAMILY = Key("family", STRING, MODEL_DESCRIPTIONS["family"], choices=FAMILIES)
+
+
 def _role(family: str, keyword: str, default) -> str | None:
     """The closure registry a string keyword of a factory chooses from, if any."""
     if keyword in REGISTRIES:
@@ -193,7 +197,7 @@ def model_keys(family: str) -> tuple[Key, ...]:
     params = inspect.signature(models.FACTORIES[family]).parameters
     options = {k: p.default for k, p in params.items()
                if p.kind is not p.VAR_KEYWORD and k != "restitution"}
-    keys = [Key("family", STRING, MODEL_DESCRIPTIONS["family"], choices=FAMILIES)]
+    keys = [FAMILY]
     strings = {}
     for name, default in options.items():
         if isinstance(default, str):

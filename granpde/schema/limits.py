@@ -5,8 +5,8 @@ The scene classes refuse what no unit system makes sensible (their limits are co
 whose units are SI by definition. Each is stated with the reason for its value.
 """
 
-# plausibility of SI magnitudes in scene files (the scene classes check what no unit
-# system makes sensible; these catch a value given in the wrong unit)
+from ..scenes.couette import MAX_CELLS
+
 #: largest grain diameter [m] (cobbles): ``diameter = 1`` is a diameter in mm
 MAX_DIAMETER = 0.1
 #: smallest grain diameter [m]: finer powders are cohesive, outside these dry-grain models
@@ -14,7 +14,7 @@ MIN_DIAMETER = 1e-6
 #: grain densities [kg/m^3]: from expanded polymer beads to beyond osmium (22 600);
 #: ``density = 2.5`` is a density in g/cm^3
 MIN_DENSITY, MAX_DENSITY = 10.0, 3e4
-#: fastest wall or shear-rate drive in a file [m/s]: no granular shear flow is faster;
+#: fastest wall in a file [m/s]: no granular shear flow is faster;
 #: ``wall_speed = 1000`` is a speed in mm/s
 MAX_FILE_SPEED = 100.0
 #: a radius above this [m] with a gap above MM_GAP [m] reads as radii in millimetres
@@ -25,9 +25,10 @@ MAX_SHEAR_RATE = 1e5
 MAX_PRESSURE = 1e9
 #: most cells of a fourth- or sixth-order solve: beyond it their discretisation error
 #: (sixth order: ~4e-9 at 128 cells, falling like cells^-6) is below the residual's
-#: round-off, and each solve costs 2-3x the second-order one (measured at 2048 cells:
-#: 0.095 s against 0.032 s on the divergence cell, 0.042 s against 0.022 s with a
-#: centrifugal pressure cell); use order 2 (and Richardson) on finer grids
+#: round-off, and each solve costs 2-3x the second-order one (medians of three warm solves
+#: at 2048 cells on the 2-core development machine: 0.095 s against 0.032 s on the
+#: divergence cell, 0.042 s against 0.022 s on a centrifugal pressure cell); use order 2
+#: (and Richardson) on finer grids
 MAX_CELLS_HIGH_ORDER = 1024
 #: smallest packing limit nu_max: below random loose packing (~0.55) with a margin
 MIN_NU_MAX = 0.5
@@ -69,8 +70,6 @@ def size_text(nbytes: float) -> str:
 
 def cells_hint(cells) -> str:
     """Why there is a bound on cells, with what ``cells`` would cost."""
-    from ..scenes.couette import MAX_CELLS
-
     if not isinstance(cells, int) or cells <= MAX_CELLS:
         return ""
     nbytes, seconds = estimate(cells)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from .. import models
 from .._checks import _short
-from .keys import FAMILIES, model_keys, scene_section, sections
+from .keys import FAMILY, model_keys, scene_section, sections
 from .limits import (
     MAX_CELLS_HIGH_ORDER,
     MAX_DENSITY,
@@ -75,8 +75,7 @@ def _validate(data) -> ValidScene:
     scene = _table("scene", data.get("scene"), required=True)
     kind = _value("[scene]", scene_section().key("kind"), scene.get("kind"), missing=True)
     model_table = _table("model", data.get("model"), required=True)
-    family = _value("[model]", model_keys(FAMILIES[0])[0], model_table.get("family"),
-                    missing=True)
+    family = _value("[model]", FAMILY, model_table.get("family"), missing=True)
     all_sections = sections(kind, family)
     _check_layout(kind, data, all_sections)
     values, used = {}, set()
