@@ -5,11 +5,16 @@ Layers: :mod:`granpde.closures` -> :mod:`granpde.models` -> :mod:`granpde.scenes
 """
 
 import importlib
+from pathlib import Path
+
+from . import _numba_cache
+
+_numba_cache.install(Path(__file__).parent, __name__)  # before cached functions exist
 
 __version__ = "0.1.0"
 
-# loaded on first use, so that ``granpde`` (granpde.cli) handles an interrupt during its
-# imports and light submodules stay light
+# loaded on first use, so that ``granpde`` (granpde.cli) handles an interrupt during most
+# of its imports
 _LAZY = {
     "closures": ("granpde.closures", None),
     "models": ("granpde.models", None),
@@ -30,6 +35,7 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted([*globals(), *_LAZY])
+
 
 __all__ = [
     "SimpleShear",

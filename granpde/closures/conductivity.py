@@ -1,7 +1,7 @@
 r"""Pseudo-thermal conductivity, :math:`\kappa = \rho_s d \sqrt{T} F_\kappa(\nu, e, g_0)`.
 
 Same signature as the other coefficient families (see :mod:`.pressure`).
-Formulas: physics.md §4.
+Formulas: granpde physics reference, :ref:`physics-conductivity`.
 """
 
 from __future__ import annotations
@@ -62,12 +62,12 @@ def lun_prime(nu, e, g0, dg0, par):
 for _closure in (
     Closure(
         "gidaspow", "conductivity", gidaspow, gidaspow_prime,
-        reference="D. Gidaspow, Multiphase Flow and Fluidization, Academic Press (1994)",
+        code=0, reference="D. Gidaspow, Multiphase Flow and Fluidization, Academic Press (1994)",
         provenance="V-code",
     ),
     Closure(
         "lun", "conductivity", lun, lun_prime,
-        reference="C. K. K. Lun, S. B. Savage, D. J. Jeffrey, N. Chepurniy, "
+        code=1, reference="C. K. K. Lun, S. B. Savage, D. J. Jeffrey, N. Chepurniy, "
         "J. Fluid Mech. 140, 223 (1984)",
         provenance="V-code",
         notes="MFiX GT_PDE_LUN form; the Dufour-like grad(nu) term is omitted as in MFiX",

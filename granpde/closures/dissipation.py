@@ -1,7 +1,7 @@
 r"""Collisional dissipation, :math:`\gamma = \rho_s T^{3/2} F_\gamma(\nu, e, g_0) / d`.
 
 Same signature as the other coefficient families (see :mod:`.pressure`).
-Formula: physics.md §4.
+Formula: granpde physics reference, :ref:`physics-dissipation`.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ def lun_prime(nu, e, g0, dg0, par):
 DISSIPATION.register(
     Closure(
         "lun", "dissipation", lun, lun_prime,
-        reference="C. K. K. Lun, S. B. Savage, D. J. Jeffrey, N. Chepurniy, "
+        code=0, reference="C. K. K. Lun, S. B. Savage, D. J. Jeffrey, N. Chepurniy, "
         "J. Fluid Mech. 140, 223 (1984)",
         provenance="V-code",
     )

@@ -1,4 +1,4 @@
-r"""The Couette shear cell: granular material between coaxial cylinders (physics.md §7).
+r"""The Couette shear cell: granular material between coaxial cylinders (:ref:`physics-couette`).
 
 The inner cylinder (radius ``r_inner``) moves at surface speed ``wall_speed``;
 the outer one (``r_outer``) at ``outer_speed`` (default 0). The material is
@@ -57,8 +57,6 @@ INERTIAL_RANGE = (1e-9, 1e3)
 #: r_outer^2 times the stress) must lie within these, far inside the floating-point range
 SCALE_RANGE = (1e-150, 1e150)
 TEMPERATURE_CONDITIONS = ("adiabatic", "fixed", "johnson_jackson")
-#: pi sqrt(3), the factor of the Johnson-Jackson wall stress and wall heat flux
-JJ_FACTOR = math.pi * math.sqrt(3.0)
 
 
 @dataclass(frozen=True)
