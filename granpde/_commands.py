@@ -207,7 +207,7 @@ def cmd_compare(args) -> int:
 
 def cmd_schema(args) -> int:
     """The sections and keys of the scene files."""
-    if args.rst:
+    if args.as_rst:
         print(schema.to_rst(), end="")
     elif args.example:
         if args.kind is None:
@@ -250,7 +250,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="list the [model] keys of this family")
     info.add_argument("--example", action="store_true",
                       help="a minimal valid scene file of KIND (and --family) as TOML")
-    info.add_argument("--rst", action="store_true",
+    info.add_argument("--rst", dest="as_rst", action="store_true",
                       help="the whole schema as reStructuredText tables")
     info.set_defaults(func=cmd_schema)
     compare = sub.add_parser("compare", help="the paper's comparison of the model families in "
