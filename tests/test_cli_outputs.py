@@ -263,19 +263,28 @@ def test_an_interrupt_during_the_imports_is_one_line(capsys, monkeypatch):
 
 
 # -- real processes: SIGINT, a closed pipe -------------------------------------------------
-def test_sigint_to_a_running_compare(tmp_path):
-    out = tmp_path / "out"
-    proc = subprocess.Popen([str(EXE), "compare", "--quick", "--no-progress", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+def interrupt(argv: list[str], ready: str, before=None) -> str:
+    """Start ``argv``, wait for a stdout line starting with ``ready``, call ``before()``, send
+    SIGINT; the process must end with status 130 and its stderr is returned."""
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        first = proc.stdout.readline()  # printed (and flushed) before the comparison runs
-        assert first.startswith("comparison cell"), first
-        time.sleep(1.0)  # into the first solves (numba compiling: callbacks from C)
+        line = proc.stdout.readline()
+        assert line.startswith(ready), line
+        if before is not None:
+            before()
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     finally:
         proc.kill()
     assert proc.returncode == EXIT_INTERRUPTED, err
+    return err
+
+
+def test_sigint_to_a_running_compare(tmp_path):
+    out = tmp_path / "out"
+    err = interrupt([str(EXE), "compare", "--quick", "--no-progress", "--out", str(out)],
+                    "comparison cell",  # printed (and flushed) before the comparison runs
+                    lambda: time.sleep(1.0))  # into the first solves (numba compiling)
     assert err == "granpde: interrupted\n"
     assert files(out) == []  # no figure, table or temporary file
 
@@ -295,17 +304,12 @@ sys.exit(cli.main(sys.argv[1:]))
 
 def test_sigint_while_a_real_process_writes_its_result(tmp_path):
     scene, out = _scene_in(tmp_path), tmp_path / "r.json"
-    proc = subprocess.Popen([sys.executable, "-c", WRITING, "solve", str(scene), "--json",
-                             str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-    try:
-        assert proc.stdout.readline() == "writing\n"
-        assert any(n.startswith(".r.json.") for n in files(tmp_path))  # the temporary file
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        proc.kill()
-    assert proc.returncode == EXIT_INTERRUPTED, err
+
+    def temporary_file_exists():
+        assert any(n.startswith(".r.json.") for n in files(tmp_path))
+
+    err = interrupt([sys.executable, "-c", WRITING, "solve", str(scene), "--json", str(out)],
+                    "writing", temporary_file_exists)
     assert err == "granpde: interrupted\n"
     assert files(tmp_path) == ["scene.toml"]
 

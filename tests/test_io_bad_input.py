@@ -392,12 +392,7 @@ def _unit_mistake(draw, data: dict, kind: str):
 
 
 def _set(data: dict, section: str, key: str, value) -> dict:
-    head, _, sub = section.partition(".")
-    table = data.setdefault(head, {})
-    if sub:
-        table = table.setdefault(sub, {})
-    table[key] = value
-    return data
+    return changed(data, **{section.replace(".", "__"): {key: value}})
 
 
 def _check_bad(scene):

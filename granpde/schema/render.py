@@ -25,10 +25,23 @@ SCENE_LIMITS = (
      "pressure-confined cell, (|V| / gap) d / sqrt(p / rho_s)"),
 )
 #: the file-level thresholds on SI magnitudes (granpde.schema.limits)
-FILE_LIMITS = tuple((name, getattr(limits, name)) for name in (
-    "MIN_DIAMETER", "MAX_DIAMETER", "MIN_DENSITY", "MAX_DENSITY", "MAX_FILE_SPEED",
-    "MM_RADIUS", "MM_GAP", "MAX_SHEAR_RATE", "MAX_PRESSURE", "MAX_CELLS_HIGH_ORDER",
-    "MIN_NU_MAX"))
+FILE_LIMITS = (
+    ("MIN_DIAMETER", limits.MIN_DIAMETER, "smallest grain diameter [m]: finer powders are "
+     "cohesive"),
+    ("MAX_DIAMETER", limits.MAX_DIAMETER, "largest grain diameter [m]: diameter = 1 is a "
+     "diameter in mm"),
+    ("MIN_DENSITY", limits.MIN_DENSITY, "smallest grain density [kg/m^3]: 2.5 is g/cm^3"),
+    ("MAX_DENSITY", limits.MAX_DENSITY, "largest grain density [kg/m^3]"),
+    ("MAX_FILE_SPEED", limits.MAX_FILE_SPEED, "fastest wall [m/s]: 1000 is mm/s"),
+    ("MM_RADIUS", limits.MM_RADIUS, "a radius above this [m] with a gap above MM_GAP reads "
+     "as millimetres"),
+    ("MM_GAP", limits.MM_GAP, "see MM_RADIUS [m]"),
+    ("MAX_SHEAR_RATE", limits.MAX_SHEAR_RATE, "largest homogeneous shear rate [1/s]"),
+    ("MAX_PRESSURE", limits.MAX_PRESSURE, "largest pressure [Pa]: grains crush far below"),
+    ("MAX_CELLS_HIGH_ORDER", limits.MAX_CELLS_HIGH_ORDER, "most cells at order 4 or 6: "
+     "finer, the error is below round-off at 2-3x the cost"),
+    ("MIN_NU_MAX", limits.MIN_NU_MAX, "smallest packing limit nu_max"),
+)
 
 
 def _families(key: Key) -> str:
@@ -155,7 +168,7 @@ def to_rst(underline: str = "-", subline: str = "~") -> str:
     out += ["Thresholds of the scene classes (any units, the Python API too):", ""]
     out += [f"* ``{n}`` = {_rst(_value(v))}: {_rst(t)}" for n, v, t in SCENE_LIMITS] + [""]
     out += ["Thresholds on SI magnitudes in scene files (``granpde.schema.limits``):", ""]
-    out += [f"* ``{n}`` = {_rst(_value(v))}" for n, v in FILE_LIMITS] + [""]
+    out += [f"* ``{n}`` = {_rst(_value(v))}: {_rst(t)}" for n, v, t in FILE_LIMITS] + [""]
     return "\n".join(out)
 
 
