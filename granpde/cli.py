@@ -9,7 +9,6 @@ way.
 
 from __future__ import annotations
 
-import contextlib
 import os
 import signal
 import sys
@@ -30,52 +29,69 @@ class Terminated(BaseException):
 REDELIVER_DELAY = 0.05
 
 
-@contextlib.contextmanager
-def _signals_as_exceptions():
-    """SIGTERM raises :class:`Terminated` (main thread only); an interrupt that lands in a
-    callback from C (numba's compiler calls Python back through ctypes), where Python would
-    print it and carry on, is delivered again once the callback has returned. Both are
-    restored afterwards."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    timers: list[threading.Timer] = []
-    main = threading.main_thread().ident
+class _SignalGuard:
+    """SIGTERM raises :class:`Terminated` (main thread only). An interrupt that lands in a
+    callback from C (numba's compiler calls Python back through ctypes) is printed and
+    swallowed there by Python, and may leave the caller broken: the guard records it
+    (``pending``) and delivers it again once the callback has returned, so the run ends
+    as interrupted whatever the caller raises next. Both are restored on exit."""
 
-    def handler(signum, frame):
+    def __init__(self):
+        self.pending: type[BaseException] | None = None
+        self._timers: list[threading.Timer] = []
+        self._active = threading.current_thread() is threading.main_thread()
+
+    def __enter__(self):
+        if self._active:
+            self._previous = signal.signal(signal.SIGTERM, self._terminate)
+            self._hook, sys.unraisablehook = sys.unraisablehook, self._unraisable
+        return self
+
+    def __exit__(self, *exc):
+        if self._active:
+            for timer in self._timers:
+                timer.cancel()
+            sys.unraisablehook = self._hook
+            signal.signal(signal.SIGTERM, self._previous)
+        return False
+
+    @staticmethod
+    def _terminate(signum, frame):
         raise Terminated
 
-    def unraisable(info):
-        if isinstance(info.exc_value, KeyboardInterrupt | Terminated):
-            sig = signal.SIGINT if isinstance(info.exc_value, KeyboardInterrupt) else \
-                signal.SIGTERM
-            timer = threading.Timer(REDELIVER_DELAY, signal.pthread_kill, (main, sig))
-            timer.daemon = True
-            timers.append(timer)
-            timer.start()
-        else:
-            hook(info)
+    def _unraisable(self, info):
+        if not isinstance(info.exc_value, KeyboardInterrupt | Terminated):
+            self._hook(info)
+            return
+        self.pending = type(info.exc_value)
+        sig = signal.SIGINT if self.pending is KeyboardInterrupt else signal.SIGTERM
+        timer = threading.Timer(REDELIVER_DELAY, signal.pthread_kill,
+                                (threading.main_thread().ident, sig))
+        timer.daemon = True
+        self._timers.append(timer)
+        timer.start()
 
-    previous, hook = signal.signal(signal.SIGTERM, handler), sys.unraisablehook
-    sys.unraisablehook = unraisable
-    try:
-        yield
-    finally:
-        for timer in timers:
-            timer.cancel()
-        sys.unraisablehook = hook
-        signal.signal(signal.SIGTERM, previous)
+
+def _stopped(kind: type[BaseException]) -> int:
+    if kind is Terminated:
+        print("granpde: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
+    print("granpde: interrupted", file=sys.stderr)
+    return EXIT_INTERRUPTED
 
 
 def main(argv: list[str] | None = None) -> int:
+    guard = _SignalGuard()
     try:
-        with _signals_as_exceptions():
+        with guard:
             from ._commands import SolverFailure, build_parser
 
             args = build_parser().parse_args(argv)
             try:
                 status = args.func(args)
             except SolverFailure as err:
+                if guard.pending:
+                    raise
                 print(f"granpde: solver failed: {_one_line(err)}", file=sys.stderr)
                 return EXIT_SOLVER
             sys.stdout.flush()
@@ -86,13 +102,13 @@ def main(argv: list[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_PIPE
-    except KeyboardInterrupt:
-        print("granpde: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Terminated:
-        print("granpde: terminated", file=sys.stderr)
-        return EXIT_TERMINATED
-    except (ValueError, OSError) as err:
+    except (KeyboardInterrupt, Terminated) as err:
+        return _stopped(type(err))
+    except Exception as err:
+        if guard.pending:  # whatever an interrupted callback left broken
+            return _stopped(guard.pending)
+        if not isinstance(err, ValueError | OSError):
+            raise
         print(f"granpde: {_one_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
 

@@ -229,20 +229,26 @@ def test_sigterm_is_raised_where_the_program_is(tmp_path, capsys, monkeypatch):
     assert signal.getsignal(signal.SIGTERM) is previous  # restored
 
 
-def test_an_interrupt_swallowed_by_a_callback_from_c_is_delivered_again(tmp_path, capsys,
-                                                                        monkeypatch):
+@pytest.mark.parametrize("afterwards", ["carries on", "fails"])
+def test_an_interrupt_swallowed_by_a_callback_from_c_ends_the_run(tmp_path, capsys,
+                                                                  monkeypatch, afterwards):
     """Python prints and ignores an exception raised in a ctypes callback (numba's compiler
-    runs Python callbacks so); the interrupt still ends the run."""
+    runs Python callbacks so): the interrupt is delivered again if the caller carries on,
+    and what a caller broken by it raises (numba: "no compiled object yet") is reported
+    as the interrupt."""
     swallowing = ctypes.CFUNCTYPE(None)(_raise_interrupt)
 
     def solver(*args):
         swallowing()
+        if afterwards == "fails":
+            raise RuntimeError("no compiled object yet for <Library 'momentum_jacobian'>")
         time.sleep(5)
         pytest.fail("the interrupt was not delivered again")
 
     monkeypatch.setitem(_commands.SOLVERS, "simple_shear", solver)
     assert cli.main(["solve", str(_scene_in(tmp_path))]) == EXIT_INTERRUPTED
     assert capsys.readouterr().err == "granpde: interrupted\n"
+    time.sleep(2 * cli.REDELIVER_DELAY)  # no interrupt arrives after main has returned
 
 
 def _raise_interrupt():
