@@ -11,6 +11,7 @@ import copy
 import io as _io
 import json
 import math
+import re
 import tempfile
 from pathlib import Path
 
@@ -431,3 +432,56 @@ def test_bad_scenes_exit_2_naming_the_key(scene):
 @given(bad_scenes())
 def test_bad_scenes_exit_2_naming_the_key_long(scene):
     _check_bad(scene)
+
+
+# -- the Python constructors refuse the same values ------------------------------------------
+def _couette(**changes):
+    from granpde import models
+    from granpde.scenes.couette import Couette
+
+    args = dict(r_inner=0.05, r_outer=0.07, wall_speed=1.0, diameter=2e-3, density=2500.0,
+                fill=0.55, cells=64)
+    args.update(changes)
+    return Couette(models.ktgf(), **args)
+
+
+def _wall(**changes):
+    from granpde.scenes.couette import Wall
+
+    return Wall(**changes)
+
+
+def _shear(**changes):
+    from granpde import models
+    from granpde.scenes.simple_shear import SimpleShear
+
+    args = dict(nu=0.55, shear_rate=10.0, diameter=1e-3, density=2500.0)
+    args.update(changes)
+    return SimpleShear(models.ktgf(), **args)
+
+
+@pytest.mark.parametrize(("build", "changes", "needle"), [
+    (_couette, {"fill": None, "pressure": "1.0"}, "pressure must be a number, got '1.0'"),
+    (_couette, {"fill": None, "pressure": True}, "pressure must be a number, got True"),
+    (_couette, {"fill": None, "pressure": [1.0]}, "pressure must be a number"),
+    (_couette, {"cells": 64.0}, "cells must be an integer in [8, 8192], got 64.0"),
+    (_couette, {"cells": 10**7}, "cells must be an integer in [8, 8192]"),
+    (_couette, {"r_outer": 0.054}, "a continuum model needs at least 4"),
+    (_couette, {"r_outer": 0.0505}, "narrower than one grain"),
+    (_couette, {"r_inner": 1e-308}, "r_outer / r_inner must be <= 1000"),
+    (_couette, {"r_outer": 1e308}, "r_outer must lie in (0, 1e+07]"),
+    (_couette, {"diameter": 1e-9}, "more than 100000"),
+    (_couette, {"inner": "no_slip"}, "inner must be a Wall"),
+    (_couette, {"fill": None, "pressure": 1e-9}, "inertial number"),
+    (_wall, {"temperature": "fixed", "value": [1.0]}, "value must be a number"),
+    (_wall, {"slip": ["no_slip"]}, "slip must be one of 'no_slip', 'johnson_jackson'"),
+    (_wall, {"specularity": "0.5"}, "specularity must be a number"),
+    (_shear, {"nu": True}, "fill must be a number"),
+    (_shear, {"diameter": "1e-3"}, "diameter must be a number"),
+])
+def test_python_constructors_give_the_same_clear_errors(build, changes, needle):
+    with pytest.raises(ValueError, match=re.escape(needle)) as info:
+        build(**changes)
+    message = str(info.value)
+    assert "\n" not in message
+    assert len(message) < 300

@@ -18,7 +18,7 @@ parameters of the closures a file can choose, each used when its closure is chos
 
 Adding a scene kind is adding one :class:`Kind` to :data:`KINDS` (its sections, reusing the
 keys declared here and declaring new ones beside them), its builder in
-:data:`granpde.io.BUILDERS` and its solver in :data:`granpde.cli.SOLVERS`.
+:data:`granpde.io.BUILDERS` and its solver in :data:`granpde._commands.SOLVERS`.
 """
 
 from .keys import (
