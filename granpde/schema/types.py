@@ -95,8 +95,9 @@ class Key:
         unit = "" if self.unit == "-" else f" {self.unit}"
         if self.range is None:
             return f"{noun}{unit}"
-        bounded = self.range.low is not None and self.range.high is not None
-        return f"{noun} {'in ' if bounded else ''}{self.range}{unit}"
+        if self.range.low is not None and self.range.high is not None:
+            return f"{noun} in {self.range}{unit}"
+        return f"{noun} {self.range}" + ("" if self.unit == "-" else f" ({self.unit})")
 
     def accepts(self, value) -> bool:
         if self.type == BOOLEAN:

@@ -229,8 +229,9 @@ def _diameter(v: ValidScene) -> str | None:
         return (f"[material] diameter = {d:g} m is larger than any grain (at most "
                 f"{MAX_DIAMETER:g} m): diameters are in metres, {d:g} mm is {d / 1e3:g}")
     if d < MIN_DIAMETER:
-        return (f"[material] diameter = {d:g} m is below {MIN_DIAMETER:g} m (1 um), powders "
-                "that cohesion rules, outside these models: diameters are in metres")
+        return (f"[material] diameter = {d:g} m is below {MIN_DIAMETER:g} m (1 um): powders "
+                "that fine are cohesive, outside these dry-grain models; diameters are in "
+                "metres")
     return None
 
 
