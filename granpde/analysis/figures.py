@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import experiments
+from .._output import save_figure
 from . import regimes
 from .comparison import CONFINEMENTS, WALLS, ComparisonResult
 
@@ -40,7 +41,7 @@ def _plt():
 
 def _save(fig, path) -> None:
     """Write ``fig`` to ``path`` (a path or a binary file object) and close it."""
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     _plt().close(fig)
 
 

@@ -13,6 +13,7 @@ import io as _io
 from pathlib import Path
 
 from .. import experiments
+from .._output import atomic_open, prepare_folder, write_text
 from ..io import write_json
 from . import regimes
 from .comparison import CONFINEMENTS, ComparisonResult
@@ -168,18 +169,15 @@ def summary_text(result: ComparisonResult) -> str:
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("w", newline="") as fh:
+    with atomic_open(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows([{k: ("" if v is None else v) for k, v in r.items()} for r in rows])
-    tmp.replace(path)
 
 
 def write_report(result: ComparisonResult, out_dir) -> list[Path]:
     """Write the figures, summary.csv, summary.json and summary.txt into ``out_dir``."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_folder(out_dir)
     plots = {
         "profiles.png": plot_profiles, "stress_vs_speed.png": plot_stress,
         "fluctuations.png": plot_fluctuations, "regime_map.png": plot_regimes,
@@ -205,6 +203,6 @@ def write_report(result: ComparisonResult, out_dir) -> list[Path]:
         "failures": failures,
     })
     written += [out / "summary.csv", out / "summary.json"]
-    (out / "summary.txt").write_text(summary_text(result))
+    write_text(out / "summary.txt", summary_text(result))
     written.append(out / "summary.txt")
     return written
