@@ -83,9 +83,10 @@ def test_a_parameter_free_rheology_works():
 
 def test_the_requested_fill_or_a_clear_refusal():
     """Never a steady state holding another fill than the one asked for (the case that
-    returned 0.626 for 0.014), and most fills are held."""
+    returned 0.626 for 0.014): dilute fills are refused (the dilatancy law would need
+    inertial numbers of order one and more), dense ones held."""
     held, refusals = 0, []
-    for fill in np.linspace(0.01, 0.62, 25):
+    for fill in [*np.linspace(0.01, 0.625, 25), *np.linspace(0.59, 0.625, 8)]:
         scene = cell(models.mu_i(), pressure=None, fill=float(fill))
         try:
             sol = solve_couette(scene)
@@ -95,7 +96,8 @@ def test_the_requested_fill_or_a_clear_refusal():
         assert sol.inventory() == pytest.approx(fill, rel=1e-9)
         held += 1
     assert all("fill" in msg or "nu <= 0" in msg for msg in refusals)
-    assert held >= 12
+    assert held >= 10
+    assert len(refusals) >= 20
 
 
 def test_the_small_fill_of_the_fuzzed_case_is_refused_or_held():
