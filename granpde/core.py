@@ -7,13 +7,15 @@ checks all call these, so no formula is typed twice.
 
 The model vector (:func:`pack_model`) holds, as run-time data,
 
-``[e, nu_max, code_0 .. code_{R-1}, offset_0 .. offset_R, customised, parameters ...]``
+``[e, nu_max, code_0 .. code_{R-1}, offset_0 .. offset_R, customised, frictional_heating,
+parameters ...]``
 
 with one code per role of :data:`~granpde.closures.runtime.ROLES`
 (:data:`ABSENT` for a role the model does not have), the parameters of
-role ``k`` at ``parameters[offset_k:offset_{k+1}]`` and ``customised`` 1 where
+role ``k`` at ``parameters[offset_k:offset_{k+1}]``, ``customised`` 1 where
 a role has a user's closure (the registered ones then take a path without
-indirect calls).
+indirect calls) and the term flag ``frictional_heating`` (1: frictional work is a
+source of granular temperature).
 
 Contents: the local coefficients of a model at a volume fraction
 (:func:`local`), the frictional viscosity and mu(I) (:func:`frictional_viscosity`,
@@ -44,14 +46,18 @@ ABSENT = -2
 _R = len(ROLES)
 #: index of the flag "a role has a user's closure" in a model vector
 CUSTOMISED = 3 + 2 * _R
+#: index of the term flag "frictional work heats" (off in MFiX and OpenFOAM)
+FRICTIONAL_HEATING = 4 + 2 * _R
 #: index of the first parameter in a model vector
-HEADER = 4 + 2 * _R
+HEADER = 5 + 2 * _R
 #: codes of the bounded transforms of the steady solver's unknowns
 IDENTITY, LOG, LOGIT = 0, 1, 2
 
 
-def pack_model(restitution: float, nu_max: float, closures: dict) -> np.ndarray:
-    """The model vector of closures ``{role: (code, parameters)}`` (other roles absent)."""
+def pack_model(restitution: float, nu_max: float, closures: dict, *,
+               frictional_heating: bool = False) -> np.ndarray:
+    """The model vector of closures ``{role: (code, parameters)}`` (other roles absent)
+    and term flags."""
     codes = np.full(_R, float(ABSENT))
     blocks = [np.zeros(0)] * _R
     for role, (code, par) in closures.items():
@@ -60,7 +66,8 @@ def pack_model(restitution: float, nu_max: float, closures: dict) -> np.ndarray:
         blocks[k] = np.asarray(par, dtype=float)
     offsets = np.concatenate([[0], np.cumsum([b.size for b in blocks])]).astype(float)
     customised = float(np.any((codes < 0) & (codes != ABSENT)))
-    return np.concatenate([[restitution, nu_max], codes, offsets, [customised], *blocks])
+    return np.concatenate([[restitution, nu_max], codes, offsets,
+                           [customised, float(frictional_heating)], *blocks])
 
 
 @njit(cache=True)
@@ -135,6 +142,12 @@ def local(model, fns, nu, gap):
     if model[CUSTOMISED] != 0.0:
         return _with_custom(model, fns, nu, gap)
     return _builtin(model, nu, gap)
+
+
+@njit(cache=True)
+def frictional_heating(model):
+    """1.0 where frictional work heats the material (a what-if switch), else 0.0."""
+    return model[FRICTIONAL_HEATING]
 
 
 @njit(cache=True)

@@ -109,7 +109,8 @@ class Model:
         (:func:`granpde.closures.runtime.slot_addresses`, compiled adapters of the
         user's own closures). Compiled code never depends on either."""
         closures = {role: (c.closure.code, c.par) for role, c in self.choices.items()}
-        vector = pack_model(self.restitution, self.nu_max, closures)
+        vector = pack_model(self.restitution, self.nu_max, closures,
+                            frictional_heating=self.options.get("frictional_heating", False))
         return vector, slot_addresses({role: c.closure for role, c in self.choices.items()})
 
     def coefficients(self, nu) -> dict[str, np.ndarray]:
@@ -275,20 +276,26 @@ def ktgf_friction(
     frictional_viscosity="schaeffer",
     friction_angle_deg: float = 28.5,
     shear_rate_reg: float = 1e-3,
+    frictional_heating: bool = False,
     **params: float,
 ) -> Model:
     """Model 2: KTGF plus Johnson-Jackson frictional pressure and Schaeffer viscosity.
 
     Frictional work is not a source of granular temperature (as in MFiX and
-    OpenFOAM). ``friction_angle_deg`` is in degrees; ``shear_rate_reg`` [1/s]
-    regularises the Schaeffer viscosity (see :mod:`granpde.closures.friction`).
+    OpenFOAM); ``frictional_heating=True`` switches it into the energy source (a
+    what-if, to see what that choice does). ``friction_angle_deg`` is in degrees;
+    ``shear_rate_reg`` [1/s] regularises the Schaeffer viscosity (see
+    :mod:`granpde.closures.friction`).
     """
+    if not isinstance(frictional_heating, bool):
+        msg = f"frictional_heating must be true or false, got {frictional_heating!r}"
+        raise ValueError(msg)
     options = dict(restitution=restitution, nu_max=nu_max, radial=radial, pressure=pressure,
                    viscosity=viscosity, conductivity=conductivity, dissipation=dissipation,
                    frictional_pressure=frictional_pressure,
                    frictional_viscosity=frictional_viscosity,
                    friction_angle_deg=friction_angle_deg, shear_rate_reg=shear_rate_reg,
-                   **params)
+                   frictional_heating=frictional_heating, **params)
     specs = dict(radial=radial, pressure=pressure, viscosity=viscosity,
                  conductivity=conductivity, dissipation=dissipation,
                  frictional_pressure=frictional_pressure,

@@ -180,7 +180,7 @@ BAD_INPUTS = [
     ("nu_max 1e-308", changed(COUETTE, model={"nu_max": 1e-308}),
      "[model] nu_max must be a number in [0.5, 0.74048]"),
     ("mu_2 = mu_s", changed(MU_I, model={"mu_s": 0.5, "mu_2": 0.5}),
-     "[model] mu_2 must be > mu_s"),
+     "mu_s < mu_2"),
     ("i_0 = 0", changed(MU_I, model={"i_0": 0.0}), "[model] i_0 must be a number > 0"),
     ("pressure a string", changed(COUETTE, confinement={"fill": None, "pressure": "1.0"}),
      "[confinement] pressure must be a number", "got '1.0'"),
@@ -255,9 +255,8 @@ def test_mu_i_wrong_fill_is_not_an_answer(tmp_path):
     status, stdout, err = run(MU_I_WRONG_FILL, "--json", str(out), folder=tmp_path)
     assert status in (2, 3), (status, stdout)
     assert err.count("\n") == 1
-    if status == 3:  # until the solver is fixed: the check catches it
-        assert "fill FAILED" in err
-        assert "against 0.29 asked" in err
+    if status == 3:  # refused by the solver (no steady state holds this fill)
+        assert "fill 0.29" in err
     assert not out.exists()
 
 

@@ -32,9 +32,10 @@ slip :math:`u_{sl}/r` at a Johnson-Jackson wall. With the face weights
 
 where :math:`H_f = \mu_{kc}\dot\gamma^2` is the face's shear heating and
 :math:`F_f = \tau_f\dot\gamma` its frictional work (faces["heating"],
-faces["friction_work"]). The temperature equation of cell :math:`i` times
-:math:`r_i h`, summed (the cell heating is the volume-weighted mean of its
-two faces, i.e. the same trapezoid weights), gives
+faces["friction_work"]; with ``frictional_heating`` the heating row holds
+:math:`H_f + F_f` and :math:`F_f` is no separate loss). The temperature
+equation of cell :math:`i` times :math:`r_i h`, summed (the cell heating is the
+volume-weighted mean of its two faces, i.e. the same trapezoid weights), gives
 
 .. math::
 
@@ -208,7 +209,9 @@ def energy_balances(sol) -> dict[str, Balance]:
     thermal_res = float(np.sum(np.abs(r * h * 1.5 * s.density * sol.nu * rates[1])))
     mech_res = float(np.sum(np.abs(r**2 * h * s.density * sol.nu * rates[0])))
     om_span = abs(s.wall_speed / s.r_inner - s.outer_speed / s.r_outer)
-    mech = t["heating"] + t["friction_work"]
+    # frictional work is part of the heating where the model switches it into the source
+    lost = 0.0 if sol.scene.model.options.get("frictional_heating") else t["friction_work"]
+    mech = t["heating"] + lost
     out = {
         "mechanical_work": Balance(
             "mechanical_work", mech, t["material_work"],
@@ -218,7 +221,7 @@ def energy_balances(sol) -> dict[str, Balance]:
             abs(t["heating"] + t["heat_flux_net"] - t["dissipation"]) / scale, scale,
             thermal_res / scale, t),
     }
-    losses = (t["dissipation"] + t["friction_work"] + t["wall_dissipation"]
+    losses = (t["dissipation"] + lost + t["wall_dissipation"]
               + t["slip_work_lost"] + t["wall_heat_loss"])
     out["energy"] = Balance(
         "energy", t["wall_power"], losses, abs(t["wall_power"] - losses) / scale, scale,

@@ -235,8 +235,9 @@ class CouettePDE(GranularPDEBase):
         mu = rho * d * np.sqrt(tf) * cf["F_mu"]
         tau_f = self._frictional_stress(cf["p_f"], rate)
         faces = {k: np.zeros(s.cells + 1) for k in FACE_ROWS}
+        heats = core.frictional_heating(model)
         faces["torque"][1:-1] = rf[1:-1] ** 2 * (mu * rate + tau_f)
-        faces["heating"][1:-1] = mu * rate**2
+        faces["heating"][1:-1] = (mu * rate + heats * tau_f) * rate
         faces["friction_work"][1:-1] = tau_f * rate
         faces["shear_rate"][1:-1] = rate
         faces["heat_flux"][1:-1] = rf[1:-1] * rho * d * np.sqrt(tf) * cf["F_kappa"] * np.diff(
@@ -265,7 +266,7 @@ class CouettePDE(GranularPDEBase):
             u_slip = abs(slip_arg - 0.5 * h * wrate) if wall.slips else 0.0
             tau_f = float(self._frictional_stress(np.array([cw["p_f"]]), np.array([wrate]))[0])
             faces["torque"][k] = rf[k] ** 2 * (mu_w * wrate + tau_f)
-            faces["heating"][k] = mu_w * wrate**2
+            faces["heating"][k] = (mu_w * wrate + heats * tau_f) * wrate
             faces["friction_work"][k] = tau_f * wrate
             faces["shear_rate"][k] = wrate
             if wall.temperature == "fixed":

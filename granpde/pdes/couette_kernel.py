@@ -192,6 +192,7 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
     G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
     tab = coefficient_tables(nu, gap, par, memo, fns)
     friction = core.has_friction(model)
+    heats = core.frictional_heating(model)
     p = np.empty(n)
     dissipation = np.empty(n)
     for i in range(n):
@@ -205,7 +206,7 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
         mu = rho * d * math.sqrt(tf) * c[2]
         tau_f = core.frictional_viscosity(model, fns, c[5], rate)[0] * rate if friction else 0.0
         G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
-        W[k] = mu * rate * rate
+        W[k] = (mu * rate + heats * tau_f) * rate
         fw[k] = tau_f * rate
         gam[k] = rate
         Q[k] = r_f[k] * rho * d * math.sqrt(tf) * c[3] * (T[k] - T[k - 1]) / h
@@ -230,7 +231,7 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
         u_slip = abs(s - 0.5 * h * rate) if slip else 0.0
         tau_f = core.frictional_viscosity(model, fns, c[5], rate)[0] * rate
         G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
-        W[k] = mu * rate * rate
+        W[k] = (mu * rate + heats * tau_f) * rate
         fw[k] = tau_f * rate
         gam[k] = rate
         if fix:

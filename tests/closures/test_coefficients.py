@@ -201,3 +201,27 @@ def test_lun_alpha_prefactor():
     assert cl.func(0.3, 0.9, 2.5, cl.par(alpha=1.6)) == pytest.approx(
         1.2 * cl.func(0.3, 0.9, 2.5, cl.par()), rel=1e-14
     )
+
+
+@given(nu=st.floats(1e-4, 0.62), e=st.floats(0.05, 1.0), g0=st.floats(1.0, 1e4))
+def test_syamlal_rogers_obrien_pressure_is_the_collisional_part(nu, e, g0):
+    """Syamlal, Rogers & O'Brien's solids pressure (as MFiX and OpenFOAM implement it)
+    has no kinetic (ideal-gas) term: it is Lun's pressure less nu."""
+    sro, lun = PRESSURE.get("syamlal_rogers_obrien"), PRESSURE.get("lun")
+    empty = np.zeros(0)
+    assert sro.func(nu, e, g0, empty) == pytest.approx(lun.func(nu, e, g0, empty) - nu,
+                                                       rel=1e-12, abs=1e-15)
+
+
+def test_syamlal_rogers_obrien_pressure_vanishes_faster_than_the_gas_when_dilute():
+    """The collisional pressure per unit fraction vanishes as nu -> 0 (Lun's tends to the
+    ideal gas, 1): the two differed by 19 % at nu = 0.3 and 4x at 0.05 (e = 0.9,
+    Sinclair-Jackson g0 with nu_max = 0.63)."""
+    sro, lun = PRESSURE.get("syamlal_rogers_obrien"), PRESSURE.get("lun")
+    g0 = RADIAL.get("sinclair_jackson").func
+    empty = np.zeros(0)
+    ratios = {nu: lun.func(nu, 0.9, g0(nu, 0.63, empty), empty)
+              / sro.func(nu, 0.9, g0(nu, 0.63, empty), empty) for nu in (1e-4, 0.05, 0.3)}
+    assert ratios[0.3] == pytest.approx(1.19, abs=0.01)
+    assert ratios[0.05] == pytest.approx(4.0, rel=0.1)
+    assert ratios[1e-4] > 1e3

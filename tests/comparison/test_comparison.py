@@ -48,16 +48,6 @@ def test_friction_gives_a_rate_independent_plateau_at_low_speed(sweeps):
     assert exponent(sweep, high) > exponent(sweep, low) + 0.3  # towards Bagnold at high speed
 
 
-def test_friction_does_not_heat(sweeps):
-    """Frictional work is no source of T: T falls far below the kinetic balance in the plug."""
-    sol = sweeps[("ktgf_friction", "fill")].solutions[1.0]
-    plug = np.abs(sol.shear_rate) < 1e-2 * np.abs(sol.shear_rate).max()
-    assert plug.any()
-    assert sol.faces["friction_work"].max() > 10 * sol.faces["heating"][1:-1][
-        np.abs(sol.faces["shear_rate"][1:-1]) < 1e-2 * np.abs(sol.faces["shear_rate"]).max()
-    ].max()
-
-
 @pytest.mark.parametrize(("family", "band", "exponent_range"), [
     ("ktgf", False, (0.6, 1.2)),
     ("ktgf_friction", True, (-1.0, 0.3)),

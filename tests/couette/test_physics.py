@@ -238,3 +238,27 @@ def test_walls_slip_only_where_partial_slip_is_set(torque_solutions):
             else:
                 assert slip == 0.0, name
                 assert sol.faces["shear_rate"][k] == pytest.approx(2 * arg / h, rel=1e-12)
+
+
+@pytest.mark.parametrize("fill", [0.58, 0.6])
+def test_frictional_work_heats_only_when_switched_into_the_source(fill):
+    """The default KTGF + friction cell (MFiX's and OpenFOAM's choice) against the same
+    cell with the frictional work switched into the energy source: in the plug, where
+    the frictional work is thousands of times the kinetic heating, the switch warms the
+    material (T 1.3-1.7 times higher in these cells, conduction from the sheared band
+    still dominating), and each run closes its own energy balance, the frictional work
+    counted as lost in one and as heat in the other."""
+    from granpde.bench.conservation import check_all
+
+    cold = scene("ktgf_friction", fill=fill, cells=64)
+    warm = cold.with_(model=cold.model.vary(frictional_heating=True))
+    off, on = solve_couette(cold), solve_couette(warm)
+    works = np.asarray(off.faces["friction_work"])
+    plug = 0.5 * (works[1:] + works[:-1]) > 10 * 0.5 * (
+        np.asarray(off.faces["heating"])[1:] + np.asarray(off.faces["heating"])[:-1])
+    assert plug.sum() >= 16
+    assert np.min(on.temperature[plug] / off.temperature[plug]) > 1.2
+    for sol in (off, on):
+        balances = check_all(sol)
+        for name in ("mechanical_work", "thermal", "energy"):
+            assert balances[name].relative_error < 1e-8, (name, balances[name])

@@ -236,26 +236,32 @@ def couette_scenes(draw):
     return base.with_(**changes)
 
 
-@settings(max_examples=25)
-@given(scene=couette_scenes())
-def test_returned_solutions_are_physical(scene):
-    """A solve either raises SteadyStateError or returns finite, admissible profiles."""
-    try:
-        sol = solve_couette(scene)
-    except SteadyStateError:
-        return  # a reported failure is an admissible outcome
-    # converged, or (a solver that accepts a round-off floor) flagged as stalled near it
-    assert sol.result.residual < 1e-8 or getattr(sol.result, "stalled", False)
-    assert sol.result.residual < 1e-6
-    data = sol.state.data
-    assert np.all(np.isfinite(data))
-    assert np.all(sol.temperature > 0)
-    assert np.all((sol.nu > 0) & (sol.nu < scene.model.nu_max))
-    assert np.all(np.isfinite(sol.pressure))
-    assert np.all(sol.pressure > 0)
-    io._clean(sol.to_dict())  # raises on NaN or inf anywhere in the result
-    if scene.fill is not None:
-        assert sol.inventory() == pytest.approx(scene.fill, rel=1e-10)
+@settings(max_examples=4, deadline=None)
+@given(scenes=st.lists(couette_scenes(), min_size=8, max_size=8))
+def test_returned_solutions_are_physical(scenes):
+    """A solve either raises SteadyStateError or returns finite, admissible profiles;
+    and most of the drawn scenes are solved (39 of 40 in a trial: a solver that failed
+    on every scene must not pass)."""
+    solved = 0
+    for scene in scenes:
+        try:
+            sol = solve_couette(scene)
+        except SteadyStateError:
+            continue  # a reported failure is an admissible outcome
+        solved += 1
+        # converged, or (a solver that accepts a round-off floor) flagged as stalled
+        assert sol.result.residual < 1e-8 or getattr(sol.result, "stalled", False)
+        assert sol.result.residual < 1e-6
+        data = sol.state.data
+        assert np.all(np.isfinite(data))
+        assert np.all(sol.temperature > 0)
+        assert np.all((sol.nu > 0) & (sol.nu < scene.model.nu_max))
+        assert np.all(np.isfinite(sol.pressure))
+        assert np.all(sol.pressure > 0)
+        io._clean(sol.to_dict())  # raises on NaN or inf anywhere in the result
+        if scene.fill is not None:
+            assert sol.inventory() == pytest.approx(scene.fill, rel=1e-10)
+    assert solved >= 6
 
 
 # --- continuation and warm starts --------------------------------------------------------
