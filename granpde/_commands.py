@@ -227,6 +227,16 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"granpde: {message} (see granpde --help)\n")
 
 
+def cmd_compile(args) -> int:
+    """Compile or load every built-in kernel (:func:`granpde.compile.warm`)."""
+    from .compile import warm
+
+    result = warm()
+    print(f"granpde kernels ready in {result['seconds']:.1f} s "
+          f"({result['compiled']} functions compiled, the rest loaded from the cache)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     raw = argparse.RawDescriptionHelpFormatter
     parser = _Parser(
@@ -261,6 +271,13 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--no-progress", action="store_true", help="no progress bar")
     compare.set_defaults(func=cmd_compare)
     add_bench_parser(sub)
+    warm = sub.add_parser("compile", help="compile every built-in kernel once, after installing",
+                          description="Compile (or load from numba's disk cache) every "
+                          "built-in kernel, so that the first solve of a notebook, a script "
+                          "or a sweep worker does not pay the compilation (about a minute on "
+                          "two cores, once per installation and after editing granpde's "
+                          "kernels).")
+    warm.set_defaults(func=cmd_compile)
     table = sub.add_parser("table", help="homogeneous-shear table of the model families")
     table.add_argument("--shear-rate", type=float, default=10.0, help="1/s")
     table.add_argument("--diameter", type=float, default=1e-3, help="m")

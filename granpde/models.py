@@ -28,6 +28,8 @@ from .closures.runtime import slot_addresses
 from .core import local, pack_model
 
 FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
+#: the families with a granular temperature (kinetic-theory coefficients)
+KINETIC_FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 _KINETIC_ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation")
 _FRICTION_ROLES = ("frictional_pressure", "frictional_viscosity")
 #: packing limit of spheres cannot exceed the FCC value

@@ -128,3 +128,12 @@ def test_new_numbers_closures_and_walls_compile_nothing(tmp_path):
     assert result["builtin"] == 0, result
     assert 0 < result["custom_first"] <= 3, result
     assert result["custom_again"] == 0, result
+
+
+def test_the_compile_command_reports_what_it_did(capsys):
+    from granpde.cli import main
+
+    assert main(["compile"]) == 0
+    out = capsys.readouterr().out
+    assert "kernels ready" in out
+    assert "functions compiled" in out

@@ -274,3 +274,8 @@ def test_model_coefficients_diverge_with_their_own_exponent(family, options, bet
     for key, exponent in expected.items():
         slope = np.polyfit(np.log(eps), np.log(coeffs[key]), 1)[0]
         assert slope == pytest.approx(exponent, abs=2e-3), key
+
+
+def test_kinetic_families_are_those_with_a_temperature():
+    assert {f for f in models.FAMILIES if models.build(f).is_kinetic} == set(
+        models.KINETIC_FAMILIES)

@@ -135,6 +135,16 @@ class ClosuresDirective(_Generated):
         return self._parse(lines)
 
 
+class SchemaDirective(_Generated):
+    """``.. granpde-schema::``: every section and key of the scene files, from the schema
+    the validator and ``granpde solve --help`` are built from."""
+
+    def run(self):
+        from granpde import schema
+
+        return self._parse(schema.to_rst(underline="~", subline="^").splitlines())
+
+
 class FactsDirective(_Generated):
     """``.. granpde-facts::``"""
 
@@ -183,6 +193,7 @@ def _gallery_image(app, docname: str, source: list[str]) -> None:
 
 def setup(app):
     app.add_directive("granpde-closures", ClosuresDirective)
+    app.add_directive("granpde-schema", SchemaDirective)
     app.add_directive("granpde-facts", FactsDirective)
     app.add_directive("granpde-thresholds", ThresholdsDirective)
     app.connect("source-read", _gallery_image)

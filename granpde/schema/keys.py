@@ -49,7 +49,7 @@ def _defaults(cls) -> dict:
 
 
 FAMILIES = tuple(models.FACTORIES)
-KINETIC = tuple(f for f in FAMILIES if models.build(f).is_kinetic)
+KINETIC = models.KINETIC_FAMILIES
 _COUETTE = _defaults(Couette)
 _WALL = _defaults(Wall)
 _SOLVER = {k: p.default for k, p in inspect.signature(solve_steady).parameters.items()}
@@ -167,6 +167,8 @@ MODEL_DESCRIPTIONS = {
     "dilatancy": "slope a of the dilatancy law nu = nu_max - a I",
     "friction_angle_deg": "internal friction angle",
     "shear_rate_reg": "regularisation of the frictional viscosity (Coulomb limit at 0)",
+    "frictional_heating": "frictional work as a source of granular temperature (a what-if; "
+                          "off in MFiX and OpenFOAM)",
 }
 
 
@@ -209,6 +211,10 @@ def model_keys(family: str) -> tuple[Key, ...]:
             what = (f"{role} closure (granpde.closures)" if role else
                     MODEL_DESCRIPTIONS.get(name, f"option of the {family} model"))
             keys.append(Key(name, STRING, what, default=default, choices=choices))
+        elif isinstance(default, bool):
+            keys.append(Key(name, BOOLEAN, MODEL_DESCRIPTIONS.get(name, f"switch of the "
+                                                                    f"{family} model"),
+                            default=default))
         else:
             keys.append(Key(name, NUMBER, MODEL_DESCRIPTIONS.get(name, f"option of the "
                                                                    f"{family} model"),
