@@ -241,7 +241,7 @@ class CouettePDE(GranularPDEBase):
         faces["friction_work"][1:-1] = tau_f * rate
         faces["shear_rate"][1:-1] = rate
         faces["heat_flux"][1:-1] = rf[1:-1] * rho * d * np.sqrt(tf) * cf["F_kappa"] * np.diff(
-            temp) / h
+            temp) / h * float(s.conduction)
         uf = 0.5 * (u[1:] + u[:-1])
         mob = s.radial_mobility * d / np.sqrt(rho * 0.5 * (p[1:] + p[:-1]))
         cen = 1.0 if s.centrifugal else 0.0
@@ -269,7 +269,9 @@ class CouettePDE(GranularPDEBase):
             faces["heating"][k] = (mu_w * wrate + heats * tau_f) * wrate
             faces["friction_work"][k] = tau_f * wrate
             faces["shear_rate"][k] = wrate
-            if wall.temperature == "fixed":
+            if not s.conduction:
+                pass  # the local energy balance: no heat crosses the walls either
+            elif wall.temperature == "fixed":
                 kappa = rho * d * math.sqrt(tw) * cw["F_kappa"]
                 faces["heat_flux"][k] = -sgn * rf[k] * kappa * 2.0 * (temp[i0] - tw) / h
             elif wall.temperature == "johnson_jackson":

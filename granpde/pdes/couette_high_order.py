@@ -405,10 +405,12 @@ def fluxes(data, faces, walls, r_c, b, par, memo, fns):
             mob = c_m * d / math.sqrt(rho * 0.5 * (p[k] + p[k + 1]))
             J[k] = -r_f[k] * nf * mob * (dp[k] - cen * rho * nf * uf * uf / r_f[k])
         if not wall:
-            Q[k] = r_f[k] * kappa * tf * dlt[k]
+            Q[k] = par[21] * r_f[k] * kappa * tf * dlt[k]
             continue
         side = 0 if k == 0 else 1
-        if par[16 + 3 * side]:  # fixed temperature
+        if not par[21]:  # the local energy balance
+            Q[k] = 0.0
+        elif par[16 + 3 * side]:  # fixed temperature
             Q[k] = r_f[k] * kappa * tf * dlt[k]
         elif par[15 + 3 * side]:  # Johnson-Jackson energy condition
             q_in = core.jj_heat_flux(par[9 + 3 * side], par[10 + 3 * side], rho, nf,

@@ -50,7 +50,7 @@ FACE_ROWS = ("torque", "heating", "heat_flux", "solids_flux", "shear_rate", "fri
 PARAMS = ("h", "rho", "d", "u_in", "u_out", "cen", "c_m", "p_out",
           "t_in", "spec_in", "loss_in", "t_out", "spec_out", "loss_out",
           "slip_in", "jj_temperature_in", "fixed_temperature_in",
-          "slip_out", "jj_temperature_out", "fixed_temperature_out", "outlet")
+          "slip_out", "jj_temperature_out", "fixed_temperature_out", "outlet", "conduction")
 MODEL = len(PARAMS)
 #: columns of a coefficient-memo row: nu, gap and the six coefficients of core.local
 ROW = 8
@@ -80,7 +80,7 @@ def scene_parameters(scene: Couette) -> np.ndarray:
         scene.outer_speed, 1.0 if scene.centrifugal else 0.0, scene.radial_mobility,
         scene.pressure if scene.pressure is not None else 0.0,
         *wall(scene.inner), *wall(scene.outer), *flags(scene.inner), *flags(scene.outer),
-        float(scene.pressure is not None)], scene.model.runtime[0]])
+        float(scene.pressure is not None), float(scene.conduction)], scene.model.runtime[0]])
 
 
 def memo_size(cells: int, par_size: int, rows: int) -> int:
@@ -209,7 +209,7 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
         W[k] = (mu * rate + heats * tau_f) * rate
         fw[k] = tau_f * rate
         gam[k] = rate
-        Q[k] = r_f[k] * rho * d * math.sqrt(tf) * c[3] * (T[k] - T[k - 1]) / h
+        Q[k] = par[21] * r_f[k] * rho * d * math.sqrt(tf) * c[3] * (T[k] - T[k - 1]) / h
         uf = 0.5 * (u[k - 1] + u[k])
         mob = c_m * d / math.sqrt(rho * 0.5 * (p[k - 1] + p[k]))
         J[k] = -r_f[k] * nf * mob * ((p[k] - p[k - 1]) / h - cen * rho * nf * uf * uf / r_f[k])
@@ -234,7 +234,9 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
         W[k] = (mu * rate + heats * tau_f) * rate
         fw[k] = tau_f * rate
         gam[k] = rate
-        if fix:
+        if not par[21]:  # the local energy balance: no heat crosses the walls either
+            Q[k] = 0.0
+        elif fix:
             Q[k] = -sgn * r_f[k] * rho * d * math.sqrt(tv) * c[3] * 2.0 * (T[i0] - tv) / h
         elif jjt:
             Q[k] = sgn * r_f[k] * core.jj_heat_flux(spec, loss, rho, nw, c[0], tw, nu_max,

@@ -128,6 +128,7 @@ class Couette:
     centrifugal: bool = False
     cells: int = 128
     radial_mobility: float = 1.0
+    conduction: bool = True
 
     def __post_init__(self):
         if not isinstance(self.model, Model):
@@ -175,9 +176,10 @@ class Couette:
         else:
             pressure = check_scalar("pressure", self.pressure)
             object.__setattr__(self, "pressure", float(check_positive("pressure", pressure)))
-        if not isinstance(self.centrifugal, bool):
-            msg = f"centrifugal must be true or false, got {self.centrifugal!r}"
-            raise ValueError(msg)
+        for name in ("centrifugal", "conduction"):
+            if not isinstance(getattr(self, name), bool):
+                msg = f"{name} must be true or false, got {getattr(self, name)!r}"
+                raise ValueError(msg)
         self._check_scales()
         if self.model.is_kinetic and self.model.restitution >= 1.0 and not self._has_heat_sink():
             msg = (
@@ -260,6 +262,7 @@ class Couette:
         return {
             "friction": self.model.has_friction,
             "centrifugal": self.centrifugal,
+            "conduction": self.conduction,
             "inner_slip": self.inner.slips,
             "outer_slip": self.outer.slips,
             "pressure_outlet": self.pressure is not None,
@@ -279,6 +282,7 @@ class Couette:
             "diameter": self.diameter,
             "density": self.density,
             "centrifugal": self.centrifugal,
+            "conduction": self.conduction,
             "cells": self.cells,
             "radial_mobility": self.radial_mobility,
             "walls": {"inner": self.inner.describe(), "outer": self.outer.describe()},

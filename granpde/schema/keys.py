@@ -121,6 +121,9 @@ def _wall(side: str) -> Section:
 PHYSICS = Section("physics", (
     Key("centrifugal", BOOLEAN, "keep the centrifugal term rho nu u^2 / r of the radial "
         "balance", default=_COUETTE["centrifugal"], families=KINETIC),
+    Key("conduction", BOOLEAN, "conduct the granular temperature (false: the algebraic "
+        "local balance, shear heating = dissipation in every cell, as MFiX's and OpenFOAM's "
+        "algebraic/equilibrium option)", default=_COUETTE["conduction"], families=KINETIC),
 ), "optional terms")
 
 NUMERICS = Section("numerics", (

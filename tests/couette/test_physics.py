@@ -262,3 +262,23 @@ def test_frictional_work_heats_only_when_switched_into_the_source(fill):
         balances = check_all(sol)
         for name in ("mechanical_work", "thermal", "energy"):
             assert balances[name].relative_error < 1e-8, (name, balances[name])
+
+
+def test_without_conduction_each_cell_is_homogeneous_shear():
+    """The algebraic local balance (conduction off): every cell's temperature is the one of
+    homogeneous simple shear at the cell's fraction and shear rate (an independent,
+    exact formula), to the discretisation's error (heating averaged over a cell's two
+    faces against the cell's own shear rate: second order)."""
+    from granpde.scenes.simple_shear import SimpleShear, solve_simple_shear
+
+    errors = []
+    for cells in (64, 128):  # a thin, pressure-confined gap: far from walls' reach
+        sol = solve_couette(scene("divergence", cells=cells).with_(
+            conduction=False, r_inner=1.0, r_outer=1.01, fill=None, pressure=500.0))
+        exact = np.array([solve_simple_shear(SimpleShear(
+            sol.scene.model, nu, abs(rate), D, RHO)).temperature
+            for nu, rate in zip(sol.nu, sol.shear_rate, strict=True)])
+        inner = slice(2, -2)  # the wall cells see the wall faces' half-cell rates
+        errors.append(np.max(np.abs(sol.temperature[inner] / exact[inner] - 1)))
+    assert errors[0] < 1e-2
+    assert errors[0] / errors[1] > 3.0
