@@ -211,18 +211,32 @@ def shear_rate_from(stress, mu, p_f, extra, start, model, fns):
         x = lo if hi == math.inf else math.sqrt(lo * hi)
     for _ in range(200):
         mf, dmf = frictional_viscosity(model, fns, p_f, x)
-        f = (lin + mf) * x - target
-        if f == 0.0:
+        x, lo, hi, done = bracketed_newton(x, (lin + mf) * x - target, lin + mf + x * dmf,
+                                           lo, hi, True)
+        if done:
             break
-        if f > 0.0:
-            hi = x
-        else:
-            lo = x
-        if hi - lo <= 1e-15 * hi:
-            break
-        step = x - f / (lin + mf + x * dmf)
-        x = step if lo < step < hi else math.sqrt(lo * hi) if hi < math.inf else 2.0 * lo
     return math.copysign(x, stress)
+
+
+@njit(cache=True)
+def bracketed_newton(x, f, slope, lo, hi, geometric):
+    """One step of Newton's method on an increasing function, safeguarded by its bracket
+    [lo, hi]: ``(next x, lo, hi, done)`` from the value ``f`` and ``slope`` at x (a step
+    leaving the bracket bisects it, in log x where ``geometric``)."""
+    if f == 0.0:
+        return x, lo, hi, True
+    if f > 0.0:
+        hi = x
+    else:
+        lo = x
+    if hi - lo <= 1e-15 * abs(hi):
+        return x, lo, hi, True
+    step = x - f / slope if slope > 0.0 else math.nan
+    if lo < step < hi:
+        return step, lo, hi, False
+    if not geometric:
+        return 0.5 * (lo + hi), lo, hi, False
+    return (math.sqrt(lo * hi) if hi < math.inf else 2.0 * lo), lo, hi, False
 
 
 @njit(cache=True)

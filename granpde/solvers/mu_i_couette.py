@@ -78,17 +78,9 @@ def inertial_numbers(model, fns, mus, out):
         x = 0.5 * (lo + hi)
         for _ in range(200):
             value, slope = core.mu_of_inertial(model, fns, x)
-            f = value - target
-            if f == 0.0:
+            x, lo, hi, done = core.bracketed_newton(x, value - target, slope, lo, hi, False)
+            if done:
                 break
-            if f > 0.0:
-                hi = x
-            else:
-                lo = x
-            if hi - lo <= 1e-15 * hi:
-                break
-            step = x - f / slope if slope > 0.0 else math.nan
-            x = step if lo < step < hi else 0.5 * (lo + hi)
         out[k] = x
 
 
