@@ -42,7 +42,7 @@ JJ_FACTOR = math.pi * math.sqrt(3.0)
 #: the code of a role a model does not have (e.g. friction in pure KTGF)
 ABSENT = -2
 (RADIAL, PRESSURE, VISCOSITY, CONDUCTIVITY, DISSIPATION, FRICTIONAL_PRESSURE,
- FRICTIONAL_VISCOSITY, MU_I) = range(len(ROLES))
+ FRICTIONAL_VISCOSITY, MU_I, NONLOCAL_FLUIDITY) = range(len(ROLES))
 _R = len(ROLES)
 #: index of the flag "a role has a user's closure" in a model vector
 CUSTOMISED = 3 + 2 * _R
@@ -183,6 +183,17 @@ def mu_of_inertial(model, fns, inertial):
         return f[k](inertial, 0.0, 0.0, par), f[k + 1](inertial, 0.0, 0.0, par)
     return (dispatch.mu_of_inertial(code, inertial, par),
             dispatch.mu_of_inertial_slope(code, inertial, par))
+
+
+@njit(cache=True)
+def fluidity(model, p, rho, d, mu):
+    """(g_loc, m) of a nonlocal model at stress ratio ``mu`` and pressure ``p``: the local
+    fluidity [1/s] and the weight (A d / xi)^2 of the steady fluidity equation
+    (A d)^2 lap g = m (g - g_loc); the nonlocal amplitude A is the closure's third
+    parameter."""
+    par = closure_parameters(model, NONLOCAL_FLUIDITY)
+    scaled, m = dispatch.fluidity_pair(int(model[2 + NONLOCAL_FLUIDITY]), mu, par)
+    return math.sqrt(p / rho) / d * scaled, m
 
 
 @njit(cache=True)

@@ -24,10 +24,15 @@ from numba import njit
 
 from ._checks import check_positive, check_range, check_scalar
 from .closures import REGISTRIES, Closure, custom_closure
+from .closures.nonlocal_fluidity import (
+    MODEL_PARAMETERS,
+    PACKING_FRACTION,
+    check_model_parameters,
+)
 from .closures.runtime import slot_addresses
 from .core import local, pack_model
 
-FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
+FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i", "nonlocal")
 #: the families with a granular temperature (kinetic-theory coefficients)
 KINETIC_FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 _KINETIC_ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation")
@@ -99,6 +104,8 @@ class Model:
         out.update({role: c.describe() for role, c in self.choices.items()})
         if self.family == "mu_i":
             out["dilatancy"] = self.dilatancy
+        if self.family == "nonlocal":
+            out["packing_fraction"] = out.pop("nu_max")
         return out
 
     def check_nu(self, nu, name: str = "nu"):
@@ -378,11 +385,31 @@ def _check_rheology(model: Model) -> None:
         raise ValueError(msg)
 
 
+def nonlocal_fluidity(*, rheology="henann_kamrin", packing_fraction: float = PACKING_FRACTION,
+                      restitution: float = 0.9, **params: float) -> Model:
+    """Nonlocal granular fluidity (Henann & Kamrin 2013), glass-bead mu_s, b, A by default.
+
+    ``rheology`` is ``"henann_kamrin"`` (exact cooperativity length, written without its
+    pole) or ``"henann_kamrin_capped"`` (the cap of Henann's UEL; parameter ``xi_cap``).
+    ``packing_fraction`` is the uniform packing of the load (stored as ``nu_max``);
+    ``restitution`` is carried for interface symmetry and unused.
+    """
+    phi = MODEL_PARAMETERS["packing_fraction"].check("packing_fraction", packing_fraction)
+    options = dict(rheology=rheology, packing_fraction=packing_fraction,
+                   restitution=restitution, **params)
+    model = _build("nonlocal", restitution, phi, {"nonlocal_fluidity": rheology}, params,
+                   options)
+    choice = model.choices["nonlocal_fluidity"]
+    check_model_parameters(choice.closure, choice.par, phi)
+    return model
+
+
 FACTORIES: dict[str, Callable[..., Model]] = {
     "ktgf": ktgf,
     "ktgf_friction": ktgf_friction,
     "divergence": divergence,
     "mu_i": mu_i,
+    "nonlocal": nonlocal_fluidity,
 }
 
 

@@ -324,7 +324,8 @@ def _outside(draw, key: schema.Key):
 def bad_scenes(draw):
     """``(data, name)``: a bad scene file and the name its error must carry."""
     kind = draw(st.sampled_from(list(schema.KINDS)))
-    family = draw(st.sampled_from(schema.FAMILIES))
+    takes = schema.KINDS[kind].families
+    family = draw(st.sampled_from([f for f in schema.FAMILIES if takes is None or f in takes]))
     data = _valid_base(draw, kind, family)
     mutation = draw(st.sampled_from(["type", "range", "choice", "unknown", "unused",
                                      "section", "unit", "missing"]))

@@ -17,7 +17,8 @@ from granpde.closures import REGISTRIES
 from granpde.schema import keys as schema_keys
 
 GALLERY = Path(__file__).parents[1] / "gallery" / "scenes"
-COMBOS = [(k, f) for k in schema.KINDS for f in schema.FAMILIES]
+COMBOS = [(k, f) for k, kind in schema.KINDS.items() for f in schema.FAMILIES
+          if kind.families is None or f in kind.families]
 
 
 def _sample(key: schema.Key):

@@ -287,6 +287,10 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     """
     if scene.model.family == "mu_i":
         return MuICouetteSolution(scene, solve_mu_i_couette(scene))
+    if scene.model.family == "nonlocal":
+        from .nonlocal_couette import solve_nonlocal_couette
+
+        return solve_nonlocal_couette(scene, initial, coarsest=coarsest, **solver_options)
     if order not in ORDERS:
         msg = f"order must be one of {ORDERS}, got {order!r}"
         raise ValueError(msg)

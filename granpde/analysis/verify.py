@@ -6,7 +6,8 @@
 attributes only) against its own scene and the tolerance it was solved to:
 
 * ``finite``: every field and face flux is a finite number;
-* ``fraction``: 0 < nu < nu_max (mu(I): nu = nu_max only in static cells, where the
+* ``fraction``: 0 < nu < nu_max (nonlocal fluidity: the model's uniform packing;
+  mu(I): nu = nu_max only in static cells, where the
   shear rate is zero: the dilatancy law at I = 0), temperature > 0;
 * ``fill`` or ``pressure``: the constraint it was solved for, the mean solids fraction
   (within ``max(FILL_TOL, tol)``) or the outer-wall pressure (within ``PRESSURE_RTOL``
@@ -124,6 +125,10 @@ def verify_couette(sol, *, tol: float = TOL) -> Verification:
 
 def _fraction(sol) -> Check:
     nu, nu_max = sol.nu, sol.scene.model.nu_max
+    if sol.scene.model.family == "nonlocal":  # its packing is uniform, the model's own
+        ok = nu == nu_max
+        return Check("fraction", bool(ok.all()), float(np.sum(~ok)), 0.0,
+                     f"uniform packing {nu_max:g}" if ok.all() else "packing not uniform")
     static = sol.temperature is None and np.asarray(sol.shear_rate) == 0.0
     ok = (nu > 0) & ((nu < nu_max) | (static & (nu == nu_max)))
     hot = sol.temperature is None or bool(np.all(sol.temperature > 0))

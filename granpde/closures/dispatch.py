@@ -15,7 +15,17 @@ import math
 
 from numba import njit
 
-from . import conductivity, dissipation, divergence, friction, mu_i, pressure, radial, viscosity
+from . import (
+    conductivity,
+    dissipation,
+    divergence,
+    friction,
+    mu_i,
+    nonlocal_fluidity,
+    pressure,
+    radial,
+    viscosity,
+)
 
 
 @njit(cache=True, inline="always")
@@ -118,3 +128,14 @@ def mu_of_inertial_slope(code, inertial, par):
     if code == 0:
         return mu_i.jop_forterre_pouliquen_prime(inertial, par)
     return math.nan
+
+
+@njit(cache=True)
+def fluidity_pair(code, mu, par):
+    """(G, m) of a nonlocal fluidity closure: the dimensionless local fluidity and the
+    weight (A d / xi)^2 at stress ratio mu."""
+    if code == 0:
+        return nonlocal_fluidity.henann_kamrin(mu, par)
+    if code == 1:
+        return nonlocal_fluidity.henann_kamrin_capped(mu, par)
+    return math.nan, math.nan

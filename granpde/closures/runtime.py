@@ -39,7 +39,7 @@ from ._registry import CUSTOM, Closure
 
 #: closure roles in slot order (slot 2 k: the function of role k, 2 k + 1: its derivative)
 ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation",
-         "frictional_pressure", "frictional_viscosity", "mu_i")
+         "frictional_pressure", "frictional_viscosity", "mu_i", "nonlocal_fluidity")
 SLOTS = 2 * len(ROLES)
 SIGNATURE = types.float64(types.float64, types.float64, types.float64, types.float64[::1])
 #: the tuple of closure functions inside compiled code
@@ -89,6 +89,10 @@ def slot_addresses(closures: dict[str, Closure]) -> np.ndarray:
     for role, closure in closures.items():
         if closure.code != CUSTOM:
             continue
+        if role == "nonlocal_fluidity":
+            msg = ("a user's nonlocal fluidity closure cannot reach the compiled kernels (its "
+                   "pair (G, m) has no slot); register it in granpde.closures")
+            raise ValueError(msg)
         k = ROLES.index(role)
         slots[2 * k] = _adapter(role, closure.func, derivative=False).address
         if role not in _COEFFICIENTS:

@@ -169,6 +169,10 @@ class Couette:
         if (self.fill is None) == (self.pressure is None):
             msg = "give exactly one confinement: fill (mean solids fraction) or pressure (Pa)"
             raise ValueError(msg)
+        if self.model.family == "nonlocal" and self.fill is not None:
+            msg = ("fill confinement does not apply to the nonlocal family (its packing is "
+                   "uniform, the model's packing_fraction): give a pressure (Pa) instead")
+            raise ValueError(msg)
         if self.fill is not None:
             fill = check_scalar("fill", self.fill)
             check_range("fill", fill, 0.0, self.model.nu_max, low_open=True, high_open=True)

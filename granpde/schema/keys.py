@@ -50,6 +50,10 @@ def _defaults(cls) -> dict:
 
 FAMILIES = tuple(models.FACTORIES)
 KINETIC = models.KINETIC_FAMILIES
+#: the families solved by the steady solver (tolerance and iterations apply)
+SOLVED = (*KINETIC, "nonlocal")
+#: the families whose Couette cell may be closed at a fill (nonlocal: uniform packing)
+FILLED = tuple(f for f in FAMILIES if f != "nonlocal")
 _COUETTE = _defaults(Couette)
 _WALL = _defaults(Wall)
 _SOLVER = {k: p.default for k, p in inspect.signature(solve_steady).parameters.items()}
@@ -94,7 +98,7 @@ _FILL = Key("fill", NUMBER, "mean solids fraction (below the model's nu_max)",
 SHEAR_CONFINEMENT = Section("confinement", (_FILL,), "the solids fraction of the sheared "
                             "material", required=True, required_keys=("fill",))
 COUETTE_CONFINEMENT = Section("confinement", (
-    _FILL,
+    dataclasses.replace(_FILL, families=FILLED),
     Key("pressure", NUMBER, "pressure imposed at the outer wall (material free to dilate)",
         "Pa", range=Range(0.0, MAX_PRESSURE, low_open=True), example=100.0),
 ), "closed cell at a fill, or open to a pressure", required=True,
@@ -133,9 +137,9 @@ NUMERICS = Section("numerics", (
         "the steady state does not depend on it)", default=_COUETTE["radial_mobility"],
         range=POSITIVE, families=KINETIC),
     Key("tol", NUMBER, "steady residual threshold (max |rate| x time scale)",
-        default=TOL, range=Range(MIN_TOL, MAX_TOL), families=KINETIC),
+        default=TOL, range=Range(MIN_TOL, MAX_TOL), families=SOLVED),
     Key("max_iter", INTEGER, "most pseudo-time steps", default=_SOLVER["max_iter"],
-        range=Range(1, MAX_ITER), families=KINETIC),
+        range=Range(1, MAX_ITER), families=SOLVED),
     Key("order", INTEGER, "order of the steady discretisation (4 and 6: kinetic models "
         f"without friction, at most {MAX_CELLS_HIGH_ORDER} cells)",
         default=_SOLVER["order"],
@@ -161,6 +165,8 @@ MODEL_RANGES = {
     "alpha": NONNEGATIVE, "n": NONNEGATIVE, "p": NONNEGATIVE, "exponent": NONNEGATIVE,
     "delta": NONNEGATIVE,
     "nu_min": Range(0.0, models.NU_MAX_BOUND, high_open=True),
+    "b": POSITIVE, "A": NONNEGATIVE, "xi_cap": POSITIVE,
+    "packing_fraction": Range(0.0, models.NU_MAX_BOUND, low_open=True),
     "nu_freeze": Range(0.0, models.NU_MAX_BOUND, high_open=True),
 }
 MODEL_DESCRIPTIONS = {
@@ -170,6 +176,7 @@ MODEL_DESCRIPTIONS = {
     "dilatancy": "slope a of the dilatancy law nu = nu_max - a I",
     "friction_angle_deg": "internal friction angle",
     "shear_rate_reg": "regularisation of the frictional viscosity (Coulomb limit at 0)",
+    "packing_fraction": "uniform packing fraction of the load",
     "frictional_heating": "frictional work as a source of granular temperature (a what-if; "
                           "off in MFiX and OpenFOAM)",
 }
@@ -271,7 +278,7 @@ def model_section(family: str) -> Section:
 # -- the kinds ----------------------------------------------------------------------------
 KINDS: dict[str, Kind] = {k.name: k for k in (
     Kind("simple_shear", "homogeneous simple shear: the exact steady state",
-         (SHEAR_DRIVE, MATERIAL, SHEAR_CONFINEMENT), "simple_shear.toml"),
+         (SHEAR_DRIVE, MATERIAL, SHEAR_CONFINEMENT), "simple_shear.toml", FILLED),
     Kind("couette", "the Couette cell: granular material between coaxial cylinders",
          (GEOMETRY, COUETTE_DRIVE, MATERIAL, COUETTE_CONFINEMENT, _wall("inner"),
           _wall("outer"), PHYSICS, NUMERICS), "couette_divergence.toml"),
@@ -298,7 +305,9 @@ def example_data(kind: str, family: str) -> dict:
     for sec in sections(kind, family):
         if not sec.required:
             continue
-        names = [*sec.required_keys, *(group[0] for group in sec.one_of)]
+        names = [*sec.required_keys, *(next(k for k in group if sec.key(k).families is None
+                                            or family in sec.key(k).families)
+                                       for group in sec.one_of)]
         table = {n: sec.key(n).example for n in names}
         if sec.name == "scene":
             table["kind"] = kind

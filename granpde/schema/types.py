@@ -148,12 +148,14 @@ class Rule:
 
 @dataclass(frozen=True)
 class Kind:
-    """A scene kind: its sections (``[model]`` is added by :func:`sections`) and example."""
+    """A scene kind: its sections (``[model]`` is added by :func:`sections`), example and
+    the model families it takes (None: every family)."""
 
     name: str
     description: str
     sections: tuple[Section, ...]
     example: str
+    families: tuple[str, ...] | None = None
 
 
 def _literal(value) -> str:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from .. import models
 from .._checks import _short
-from .keys import FAMILY, model_keys, scene_section, sections
+from .keys import FAMILY, KINDS, model_keys, scene_section, sections
 from .limits import (
     MAX_CELLS_HIGH_ORDER,
     MAX_DENSITY,
@@ -76,6 +76,11 @@ def _validate(data) -> ValidScene:
     kind = _value("[scene]", scene_section().key("kind"), scene.get("kind"), missing=True)
     model_table = _table("model", data.get("model"), required=True)
     family = _value("[model]", FAMILY, model_table.get("family"), missing=True)
+    takes = KINDS[kind].families
+    if takes is not None and family not in takes:
+        msg = (f"[model] family {family!r} has no {kind} scene; families of {kind}: "
+               f"{', '.join(takes)}")
+        raise SceneError(msg)
     all_sections = sections(kind, family)
     _check_layout(kind, data, all_sections)
     values, used = {}, set()
