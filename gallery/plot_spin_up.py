@@ -18,7 +18,8 @@ inventory int nu 2 pi r dr is conserved (closed cell).
 
 Expected runtime: ~15 s on 2 cores.
 
-Reference: physics.md §2 (governing equations), §7 (the Couette cell); py-pde
+Reference: granpde physics reference, :ref:`physics-equations`, :ref:`physics-couette`;
+py-pde
 (Zwicker, J. Open Source Softw. 5, 2158 (2020)) for PDEBase.solve, trackers and storage.
 """
 
@@ -124,3 +125,5 @@ print(f"deviation from the steady solution at t = {T_END:g} s: {deviation[-1]:.2
       f"inventory drift {drift:.1e}")
 print("u > V/10 layer [d]: " + ", ".join(f"{d:.2f}" for d in depth[1:]))
 print(f"wrote {path}")
+
+# sphinx_gallery_thumbnail_path = "../gallery/images/spin_up.png"

@@ -37,7 +37,7 @@ class GranularPDEBase(PDEBase):
         def evolution_rate(state_data, t):  # a 2-D grid's cells flattened for the kernel
             data = np.ascontiguousarray(state_data).reshape((state_data.shape[0], -1))
             out = np.empty_like(data)
-            func(data, out, a.copy(), b.copy(), c.copy(), np.zeros(0), fns)
+            func(data, out, a.copy(), b.copy(), c.copy(), np.zeros(0), fns.copy())
             return out.reshape(state_data.shape)
 
         return evolution_rate

@@ -24,10 +24,17 @@ from numba import njit
 
 from ._checks import check_positive, check_range, check_scalar
 from .closures import REGISTRIES, Closure, custom_closure
-from .closures.runtime import slot_functions
+from .closures.nonlocal_fluidity import (
+    MODEL_PARAMETERS,
+    PACKING_FRACTION,
+    check_model_parameters,
+)
+from .closures.runtime import slot_addresses
 from .core import local, pack_model
 
-FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
+FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i", "nonlocal")
+#: the families with a granular temperature (kinetic-theory coefficients)
+KINETIC_FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 _KINETIC_ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation")
 _FRICTION_ROLES = ("frictional_pressure", "frictional_viscosity")
 #: packing limit of spheres cannot exceed the FCC value
@@ -101,6 +108,8 @@ class Model:
             out["dilatancy"] = self.dilatancy
         if self.family == "newtonian":
             out["viscosity"] = self.viscosity
+        if self.family == "nonlocal":
+            out["packing_fraction"] = out.pop("nu_max")
         return out
 
     def check_nu(self, nu, name: str = "nu"):
@@ -110,11 +119,12 @@ class Model:
     def runtime(self) -> tuple[np.ndarray, tuple]:
         """What kernels receive of this model: its vector of codes and parameters
         (:func:`granpde.core.pack_model`) and the closure-function slots
-        (:func:`granpde.closures.runtime.slot_functions`, compiled adapters of the
+        (:func:`granpde.closures.runtime.slot_addresses`, compiled adapters of the
         user's own closures). Compiled code never depends on either."""
         closures = {role: (c.closure.code, c.par) for role, c in self.choices.items()}
-        vector = pack_model(self.restitution, self.nu_max, closures)
-        return vector, slot_functions({role: c.closure for role, c in self.choices.items()})
+        vector = pack_model(self.restitution, self.nu_max, closures,
+                            frictional_heating=self.options.get("frictional_heating", False))
+        return vector, slot_addresses({role: c.closure for role, c in self.choices.items()})
 
     def coefficients(self, nu) -> dict[str, np.ndarray]:
         """Dimensionless coefficients and p_f at volume fractions ``nu`` (validated)."""
@@ -279,20 +289,26 @@ def ktgf_friction(
     frictional_viscosity="schaeffer",
     friction_angle_deg: float = 28.5,
     shear_rate_reg: float = 1e-3,
+    frictional_heating: bool = False,
     **params: float,
 ) -> Model:
     """Model 2: KTGF plus Johnson-Jackson frictional pressure and Schaeffer viscosity.
 
     Frictional work is not a source of granular temperature (as in MFiX and
-    OpenFOAM). ``friction_angle_deg`` is in degrees; ``shear_rate_reg`` [1/s]
-    regularises the Schaeffer viscosity (see :mod:`granpde.closures.friction`).
+    OpenFOAM); ``frictional_heating=True`` switches it into the energy source (a
+    what-if, to see what that choice does). ``friction_angle_deg`` is in degrees;
+    ``shear_rate_reg`` [1/s] regularises the Schaeffer viscosity (see
+    :mod:`granpde.closures.friction`).
     """
+    if not isinstance(frictional_heating, bool):
+        msg = f"frictional_heating must be true or false, got {frictional_heating!r}"
+        raise ValueError(msg)
     options = dict(restitution=restitution, nu_max=nu_max, radial=radial, pressure=pressure,
                    viscosity=viscosity, conductivity=conductivity, dissipation=dissipation,
                    frictional_pressure=frictional_pressure,
                    frictional_viscosity=frictional_viscosity,
                    friction_angle_deg=friction_angle_deg, shear_rate_reg=shear_rate_reg,
-                   **params)
+                   frictional_heating=frictional_heating, **params)
     specs = dict(radial=radial, pressure=pressure, viscosity=viscosity,
                  conductivity=conductivity, dissipation=dissipation,
                  frictional_pressure=frictional_pressure,
@@ -318,7 +334,7 @@ def divergence(
 ) -> Model:
     """Model 3, the viscosity-divergence model (Bocquet et al. 2001), no friction.
 
-    ``form`` picks the divergent viscosity of physics.md §6.4: ``"B1"``,
+    ``form`` picks the divergent viscosity of :ref:`physics-divergence-forms`: ``"B1"``,
     ``"B2"`` (default: g0 -> g0^beta in the collisional viscosity) or ``"B3"``.
     """
     forms = {"B1": "bocquet_b1", "B2": "bocquet_b2", "B3": "bocquet_b3"}
@@ -357,10 +373,38 @@ def mu_i(
                    restitution=restitution, **params)
     model = _build("mu_i", restitution, nu_max, {"mu_i": rheology}, params, options,
                    dilatancy=dil)
-    mu_s, mu_2 = model.choices["mu_i"].par[:2]
-    if not 0.0 < mu_s <= mu_2:
-        msg = f"mu(I) needs 0 < mu_s <= mu_2, got mu_s={mu_s}, mu_2={mu_2}"
+    _check_rheology(model)
+    return model
+
+
+def _check_rheology(model: Model) -> None:
+    """A mu(I) law must start at mu(0) > 0 and rise with I (the Couette cell inverts it)."""
+    choice = model.choices["mu_i"]
+    inertial = np.concatenate([[0.0], np.geomspace(1e-6, 1e3, 40)])
+    mu = np.array([choice.closure.func(i, choice.array) for i in inertial])
+    if not (np.all(np.isfinite(mu)) and mu[0] > 0.0 and np.all(np.diff(mu) >= 0.0)
+            and mu[-1] > mu[0]):
+        msg = (f"the mu(I) rheology {choice.closure.name!r} must give mu(0) > 0 and rise with "
+               f"I (mu_s < mu_2 for Jop's law); got mu(0) = {mu[0]:g}, mu(1e3) = {mu[-1]:g}")
         raise ValueError(msg)
+
+
+def nonlocal_fluidity(*, rheology="henann_kamrin", packing_fraction: float = PACKING_FRACTION,
+                      restitution: float = 0.9, **params: float) -> Model:
+    """Nonlocal granular fluidity (Henann & Kamrin 2013), glass-bead mu_s, b, A by default.
+
+    ``rheology`` is ``"henann_kamrin"`` (exact cooperativity length, written without its
+    pole) or ``"henann_kamrin_capped"`` (the cap of Henann's UEL; parameter ``xi_cap``).
+    ``packing_fraction`` is the uniform packing of the load (stored as ``nu_max``);
+    ``restitution`` is carried for interface symmetry and unused.
+    """
+    phi = MODEL_PARAMETERS["packing_fraction"].check("packing_fraction", packing_fraction)
+    options = dict(rheology=rheology, packing_fraction=packing_fraction,
+                   restitution=restitution, **params)
+    model = _build("nonlocal", restitution, phi, {"nonlocal_fluidity": rheology}, params,
+                   options)
+    choice = model.choices["nonlocal_fluidity"]
+    check_model_parameters(choice.closure, choice.par, phi)
     return model
 
 
@@ -385,6 +429,7 @@ FACTORIES: dict[str, Callable[..., Model]] = {
     "divergence": divergence,
     "mu_i": mu_i,
     "newtonian": newtonian,
+    "nonlocal": nonlocal_fluidity,
 }
 
 

@@ -8,6 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .._output import save_figure
 from ..pdes.couette import CouettePDE
 from ..pdes.couette_high_order import fill_weights
 from ..pdes.couette_kernel import FACE_ROWS
@@ -26,6 +27,9 @@ EXTRAPOLATED = ("shear_stress_inner", "torque_per_height")
 HIGH_ORDER_TOL = 1e-2
 #: ... but not below this times cells^2, a few times the residual's round-off floor
 ROUND_OFF = 2e-14
+#: first pseudo time step of a warm start with friction: its near-yield zone makes the first
+#: Newton steps overshoot (9 Jacobians at 10 time scales, 15 at 1e3 on the bench's cell)
+FRICTION_WARM_DTAU = 10.0
 
 
 @dataclass(frozen=True)
@@ -215,26 +219,51 @@ class MuICouetteSolution:
         }
 
 
+#: a pressure profile within this relative spread of its mean is uniform to round-off
+#: (fill confinement without the centrifugal term): :func:`plot_solution` then draws p/p̄ - 1
+UNIFORM_PRESSURE = 1e-9
+
+
 def plot_solution(sol, path=None):
-    """Profiles of u/V, sqrt(T)/V, nu and p against distance from the inner wall in d."""
+    """Profiles of u/V, sqrt(T)/V (log), nu and p against distance from the inner wall in d.
+
+    A pressure uniform to round-off (relative spread below :data:`UNIFORM_PRESSURE`) is
+    drawn as p/p̄ - 1, with p̄ and "uniform to round-off" in the panel's title, so round-off
+    is not mistaken for a profile. The figure goes through ``_save_figure`` when ``path`` is given.
+    """
     import matplotlib.pyplot as plt
 
     v = sol.scene.speed_scale
-    panels = [(sol.u_theta / v, r"$u_\theta/V$")]
+    panels = [(sol.u_theta / v, r"$u_\theta/V$", "linear", "velocity")]
     if sol.temperature is not None:
-        panels.append((np.sqrt(sol.temperature) / v, r"$\sqrt{T}/V$"))
-    panels += [(sol.nu, r"$\nu$"), (sol.pressure, r"$p$ [Pa]")]
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.3 * len(panels), 3.4),
+        panels.append((np.sqrt(sol.temperature) / v, r"$\sqrt{T}/V$", "log", "fluctuations"))
+    panels.append((sol.nu, r"$\nu$", "linear", "solids fraction"))
+    p = np.asarray(sol.pressure, dtype=float)
+    mean = float(np.mean(p))
+    if mean > 0 and np.max(np.abs(p / mean - 1.0)) < UNIFORM_PRESSURE:
+        panels.append((p / mean - 1.0, r"$p/\bar p - 1$ (round-off)", "linear",
+                       f"pressure uniform to round-off:\n$\\bar p$ = {mean:.4g} Pa"))
+    else:
+        panels.append((p, r"$p$ [Pa]", "linear", "pressure"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.4 * len(panels), 3.7),
                              constrained_layout=True)
-    for ax, (y, label) in zip(axes, panels, strict=True):
+    for ax, (y, label, scale, title) in zip(axes, panels, strict=True):
         ax.plot(sol.distance, y)
         ax.set_xlabel("distance from inner wall [d]")
         ax.set_ylabel(label)
-        ax.ticklabel_format(axis="y", useOffset=False)
+        ax.set_title(title, fontsize=9)
+        ax.set_yscale(scale)
+        if scale == "linear":
+            ax.ticklabel_format(axis="y", useOffset=False)
     fig.suptitle(f"Couette cell, {sol.scene.model.family}, V = {v:g} m/s")
     if path is not None:
-        fig.savefig(path, dpi=120)
+        _save_figure(fig, path)
     return fig
+
+
+def _save_figure(fig, path) -> None:
+    """Write a figure of this module (the one place it writes files), atomically."""
+    save_figure(fig, path, dpi=120)
 
 
 def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSEST,
@@ -258,6 +287,10 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     """
     if scene.model.family == "mu_i":
         return MuICouetteSolution(scene, solve_mu_i_couette(scene))
+    if scene.model.family == "nonlocal":
+        from .nonlocal_couette import solve_nonlocal_couette
+
+        return solve_nonlocal_couette(scene, initial, coarsest=coarsest, **solver_options)
     if order not in ORDERS:
         msg = f"order must be one of {ORDERS}, got {order!r}"
         raise ValueError(msg)
@@ -266,8 +299,9 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     pde = CouettePDE(scene)
     if initial is not None:
         start = pde.state_from_arrays(*_rescaled(initial, scene))
+        dtau = FRICTION_WARM_DTAU if scene.model.has_friction else WARM_DTAU
         return CouetteSolution(scene, pde, solve_steady(
-            pde, start, **{"dtau": WARM_DTAU, **solver_options}))
+            pde, start, **{"dtau": dtau, **solver_options}))
 
     def make(cells):
         return pde if cells == scene.cells else CouettePDE(scene.with_(cells=cells))
@@ -323,11 +357,15 @@ def _high_order(scene: Couette, order: int, initial, coarsest, options) -> Couet
 
 def _rescaled(initial, scene: Couette) -> np.ndarray:
     """Fields of a warm start; a previous solution at another wall speed is rescaled by
-    the speed ratio (u ~ V, T ~ V^2: exact for the scale-free kinetic models)."""
+    the speed ratio (u ~ V, T ~ V^2: exact for the scale-free kinetic models). With
+    friction, whose plug does not scale, T and nu are kept (the solver then makes u
+    steady for them: :meth:`CouettePDE.improve_guess`)."""
     if not isinstance(initial, CouetteSolution):
         return np.asarray(initial.data)
     u, temp, nu = initial.result.data
     ratio = scene.speed_scale / initial.scene.speed_scale
+    if scene.model.has_friction:
+        return np.array([u, temp, nu])
     return np.array([u * ratio, temp * ratio**2, nu])
 
 

@@ -43,12 +43,12 @@ class CouettePDE(GranularPDEBase):
         return Kernel(self.scene)
 
     def rate_kernel(self):
-        return second.rates, self.kernel.args, self.kernel.fns
+        return second.rates.get(), self.kernel.args, self.kernel.fns
 
     def high_order_kernel(self, order: int = 4):
         """``(rates, args, fns)`` of the steady residual of ``order`` (4 or 6,
         :mod:`.couette_high_order`)."""
-        return high.rates, self._high_args(order), self.kernel.fns
+        return high.rates.get(), self._high_args(order), self.kernel.fns
 
     def _high_args(self, order: int) -> tuple:
         if order not in self._high:
@@ -84,7 +84,7 @@ class CouettePDE(GranularPDEBase):
 
         ``"uniform"``: Newtonian velocity profile with the homogeneous-shear
         temperature and fraction. ``"band"``: the dense-limit shear band of
-        physics.md §6.3, with sqrt(T) decaying over the length
+        :ref:`physics-dense-limit`, with sqrt(T) decaying over the length
         ``l = d sqrt(2 F_kappa / F_gamma)`` from the moving wall, the velocity
         decaying like the shear heating allows, and nu from a uniform pressure
         matching the confinement; far better for gaps much wider than ``l``.
@@ -165,6 +165,17 @@ class CouettePDE(GranularPDEBase):
             return brentq(excess, grid[up[-1]], grid[up[-1] + 1], xtol=1e-12)
         return float(grid[-1] if ex[-1] < 0 else grid[np.argmin(ex)])
 
+    def improve_guess(self, data: np.ndarray) -> np.ndarray | None:
+        """A first guess for the steady solver with u made steady for its T and nu (the
+        momentum equations solved exactly: :func:`.couette_kernel.project_momentum`), for
+        models with friction, whose plug's rates follow the regularisation; None for
+        the others (nothing to improve)."""
+        if not self.scene.model.has_friction:
+            return None
+        out = np.array(data[:3], dtype=float)
+        self.kernel.project_momentum(out)
+        return out
+
     # steady-solver description -------------------------------------------------------
     def steady_spec(self, order: int = 2) -> SteadySpec:
         """The unknowns for the steady solver; ``order`` 4 or 6: those of the residual of
@@ -224,12 +235,13 @@ class CouettePDE(GranularPDEBase):
         mu = rho * d * np.sqrt(tf) * cf["F_mu"]
         tau_f = self._frictional_stress(cf["p_f"], rate)
         faces = {k: np.zeros(s.cells + 1) for k in FACE_ROWS}
+        heats = core.frictional_heating(model)
         faces["torque"][1:-1] = rf[1:-1] ** 2 * (mu * rate + tau_f)
-        faces["heating"][1:-1] = mu * rate**2
+        faces["heating"][1:-1] = (mu * rate + heats * tau_f) * rate
         faces["friction_work"][1:-1] = tau_f * rate
         faces["shear_rate"][1:-1] = rate
         faces["heat_flux"][1:-1] = rf[1:-1] * rho * d * np.sqrt(tf) * cf["F_kappa"] * np.diff(
-            temp) / h
+            temp) / h * float(s.conduction)
         uf = 0.5 * (u[1:] + u[:-1])
         mob = s.radial_mobility * d / np.sqrt(rho * 0.5 * (p[1:] + p[:-1]))
         cen = 1.0 if s.centrifugal else 0.0
@@ -254,10 +266,12 @@ class CouettePDE(GranularPDEBase):
             u_slip = abs(slip_arg - 0.5 * h * wrate) if wall.slips else 0.0
             tau_f = float(self._frictional_stress(np.array([cw["p_f"]]), np.array([wrate]))[0])
             faces["torque"][k] = rf[k] ** 2 * (mu_w * wrate + tau_f)
-            faces["heating"][k] = mu_w * wrate**2
+            faces["heating"][k] = (mu_w * wrate + heats * tau_f) * wrate
             faces["friction_work"][k] = tau_f * wrate
             faces["shear_rate"][k] = wrate
-            if wall.temperature == "fixed":
+            if not s.conduction:
+                pass  # the local energy balance: no heat crosses the walls either
+            elif wall.temperature == "fixed":
                 kappa = rho * d * math.sqrt(tw) * cw["F_kappa"]
                 faces["heat_flux"][k] = -sgn * rf[k] * kappa * 2.0 * (temp[i0] - tw) / h
             elif wall.temperature == "johnson_jackson":

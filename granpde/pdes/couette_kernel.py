@@ -1,4 +1,4 @@
-r"""Compiled finite-volume kernel of the Couette cell (physics.md §7).
+r"""Compiled finite-volume kernel of the Couette cell (:ref:`physics-couette`).
 
 Cell-centred unknowns :math:`u_\theta, T, \nu` on ``cells`` equal cells of
 the gap. Face fluxes, with :math:`h` the cell width:
@@ -37,9 +37,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from .. import core
+from ..closures.runtime import compiled_on_use
 from ..scenes.couette import Couette
 from .spec import BLOCK, RATES
 
@@ -49,7 +50,7 @@ FACE_ROWS = ("torque", "heating", "heat_flux", "solids_flux", "shear_rate", "fri
 PARAMS = ("h", "rho", "d", "u_in", "u_out", "cen", "c_m", "p_out",
           "t_in", "spec_in", "loss_in", "t_out", "spec_out", "loss_out",
           "slip_in", "jj_temperature_in", "fixed_temperature_in",
-          "slip_out", "jj_temperature_out", "fixed_temperature_out", "outlet")
+          "slip_out", "jj_temperature_out", "fixed_temperature_out", "outlet", "conduction")
 MODEL = len(PARAMS)
 #: columns of a coefficient-memo row: nu, gap and the six coefficients of core.local
 ROW = 8
@@ -79,7 +80,7 @@ def scene_parameters(scene: Couette) -> np.ndarray:
         scene.outer_speed, 1.0 if scene.centrifugal else 0.0, scene.radial_mobility,
         scene.pressure if scene.pressure is not None else 0.0,
         *wall(scene.inner), *wall(scene.outer), *flags(scene.inner), *flags(scene.outer),
-        float(scene.pressure is not None)], scene.model.runtime[0]])
+        float(scene.pressure is not None), float(scene.conduction)], scene.model.runtime[0]])
 
 
 def memo_size(cells: int, par_size: int, rows: int) -> int:
@@ -97,63 +98,74 @@ def packing_gaps(data, nu_max):
 
 
 @njit(cache=True)
-def memo_table(memo, par, nu, gap, rows):
-    """The memo's table of ``rows`` rows and whether it holds (it was filled for these
-    parameters and these cells' nu and gap: the finite-difference columns of u and T);
+def memo_table(memo, par, rows):
+    """The memo's table of ``rows`` rows of (nu, gap, the six coefficients of
+    :func:`granpde.core.local`) and whether its rows were filled for these parameters;
     a memo of the wrong size is replaced by a fresh one (not kept)."""
     size = 1 + par.size + ROW * rows
     if memo.size != size:
         memo = np.zeros(size)
     tab = memo[1 + par.size:].reshape((rows, ROW))
-    if memo[0] != 1.0:
-        return memo, tab, False
-    for k in range(par.size):
-        if memo[1 + k] != par[k]:
-            return memo, tab, False
-    for i in range(nu.size):
+    valid = memo[0] == 1.0
+    if valid:
+        for k in range(par.size):
+            if memo[1 + k] != par[k]:
+                valid = False
+                break
+    if not valid:
+        memo[1:1 + par.size] = par
+        memo[0] = 1.0
+    return tab, valid
+
+
+@njit(cache=True)
+def cells_hold(tab, valid, nu, gap):
+    """Whether the first rows of a valid table hold these cells' nu and gap already (then
+    every row derived from them holds too)."""
+    if not valid:
+        return False
+    for i in range(nu.size):  # noqa: SIM110 (a loop numba compiles, no generator)
         if tab[i, 0] != nu[i] or tab[i, 1] != gap[i]:
-            return memo, tab, False
-    return memo, tab, True
+            return False
+    return True
 
 
 @njit(cache=True)
-def seal_memo(memo, par):
-    """Mark a memo as filled for ``par``."""
-    memo[1:1 + par.size] = par
-    memo[0] = 1.0
-
-
-@njit(cache=True)
-def store_coefficients(tab, row, nu, gap, c):
-    """Row ``row`` of a coefficient table: nu, gap and the six coefficients ``c``."""
-    tab[row, 0], tab[row, 1] = nu, gap
-    for j in range(6):
-        tab[row, 2 + j] = c[j]
+def fill_rows(tab, valid, nus, gaps, model, fns):
+    """Rows of a coefficient table at (nus[row], gaps[row]); a row that holds these
+    already is kept (the finite-difference columns of u and T, and the cells a column
+    of nu leaves alone)."""
+    for row in range(nus.size):
+        nu, gap = nus[row], gaps[row]
+        if valid and tab[row, 0] == nu and tab[row, 1] == gap:
+            continue
+        c = core.local(model, fns, nu, gap)
+        tab[row, 0], tab[row, 1] = nu, gap
+        tab[row, 2], tab[row, 3], tab[row, 4] = c[0], c[1], c[2]
+        tab[row, 5], tab[row, 6], tab[row, 7] = c[3], c[4], c[5]
 
 
 @njit(cache=True)
 def coefficient_tables(nu, gap, par, memo, fns):
-    """:func:`granpde.core.local` at the cells (rows 0..n-1), the inner faces (rows
-    n + k, k = 1..n-1) and the walls (rows 2n, 2n+1; wall nu and gap extrapolated)."""
+    """:func:`granpde.core.local` at the cells (rows 0..n-1), the faces (rows n + k; the
+    inner ones, k = 1..n-1, at the mean of their cells) and the walls (rows 2n, 2n+1;
+    wall nu and gap extrapolated)."""
     n = nu.size
     model = par[MODEL:]
     nu_max = model[1]
-    memo, tab, holds = memo_table(memo, par, nu, gap, 2 * n + 2)
-    if holds:
+    tab, valid = memo_table(memo, par, 2 * n + 2)
+    if cells_hold(tab, valid, nu, gap):
         return tab
-    for row in range(2 * n + 2):
-        if row < n:
-            a, b = nu[row], gap[row]
-        elif row < 2 * n:
-            k = row - n
-            if k == 0:
-                continue
-            a, b = 0.5 * (nu[k - 1] + nu[k]), 0.5 * (gap[k - 1] + gap[k])
-        else:
-            i0, i1 = (0, 1) if row == 2 * n else (n - 1, n - 2)
-            a, b = core.logit_extrapolate(nu[i0], gap[i0], nu[i1], gap[i1], nu_max)
-        store_coefficients(tab, row, a, b, core.local(model, fns, a, b))
-    seal_memo(memo, par)
+    nus, gaps = np.empty(2 * n + 2), np.empty(2 * n + 2)
+    nus[:n], gaps[:n] = nu, gap
+    nus[n], gaps[n] = nu[0], gap[0]  # unused row (face 0 is the inner wall)
+    for k in range(1, n):
+        nus[n + k], gaps[n + k] = 0.5 * (nu[k - 1] + nu[k]), 0.5 * (gap[k - 1] + gap[k])
+    for side in range(2):
+        i0, i1 = (0, 1) if side == 0 else (n - 1, n - 2)
+        nus[2 * n + side], gaps[2 * n + side] = core.logit_extrapolate(
+            nu[i0], gap[i0], nu[i1], gap[i1], nu_max)
+    fill_rows(tab, valid, nus, gaps, model, fns)
     return tab
 
 
@@ -179,6 +191,8 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
     n = u.size
     G, W, Q, J, gam, fw = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
     tab = coefficient_tables(nu, gap, par, memo, fns)
+    friction = core.has_friction(model)
+    heats = core.frictional_heating(model)
     p = np.empty(n)
     dissipation = np.empty(n)
     for i in range(n):
@@ -190,12 +204,12 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
         tf = 0.5 * (T[k - 1] + T[k])
         rate = r_f[k] * (u[k] / r_c[k] - u[k - 1] / r_c[k - 1]) / h
         mu = rho * d * math.sqrt(tf) * c[2]
-        tau_f = core.frictional_viscosity(model, fns, c[5], rate)[0] * rate
+        tau_f = core.frictional_viscosity(model, fns, c[5], rate)[0] * rate if friction else 0.0
         G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
-        W[k] = mu * rate * rate
+        W[k] = (mu * rate + heats * tau_f) * rate
         fw[k] = tau_f * rate
         gam[k] = rate
-        Q[k] = r_f[k] * rho * d * math.sqrt(tf) * c[3] * (T[k] - T[k - 1]) / h
+        Q[k] = par[21] * r_f[k] * rho * d * math.sqrt(tf) * c[3] * (T[k] - T[k - 1]) / h
         uf = 0.5 * (u[k - 1] + u[k])
         mob = c_m * d / math.sqrt(rho * 0.5 * (p[k - 1] + p[k]))
         J[k] = -r_f[k] * nf * mob * ((p[k] - p[k - 1]) / h - cen * rho * nf * uf * uf / r_f[k])
@@ -217,10 +231,12 @@ def fluxes(data, faces, walls, r_c, r_f, par, memo, fns):
         u_slip = abs(s - 0.5 * h * rate) if slip else 0.0
         tau_f = core.frictional_viscosity(model, fns, c[5], rate)[0] * rate
         G[k] = r_f[k] ** 2 * (mu * rate + tau_f)
-        W[k] = mu * rate * rate
+        W[k] = (mu * rate + heats * tau_f) * rate
         fw[k] = tau_f * rate
         gam[k] = rate
-        if fix:
+        if not par[21]:  # the local energy balance: no heat crosses the walls either
+            Q[k] = 0.0
+        elif fix:
             Q[k] = -sgn * r_f[k] * rho * d * math.sqrt(tv) * c[3] * 2.0 * (T[i0] - tv) / h
         elif jjt:
             Q[k] = sgn * r_f[k] * core.jj_heat_flux(spec, loss, rho, nw, c[0], tw, nu_max,
@@ -258,7 +274,7 @@ def _rates(data, out, r_c, r_f, par, memo, fns):
         out[2, i] = -(faces[3, i + 1] - faces[3, i]) / (r_c[i] * h)
 
 
-@cfunc(RATES, cache=True)
+@compiled_on_use(RATES)
 def rates(data, out, r_c, r_f, par, memo, fns):
     """The PDE's right-hand side (a :data:`~granpde.solvers._compiled.RATES` function;
     NaN rates where a closure fails)."""
@@ -318,7 +334,7 @@ def _momentum_jacobian(data, lower, diag, upper, r_c, r_f, par, memo, fns):
         upper[i] = dg_hi[i + 1] / den
 
 
-@cfunc(BLOCK, cache=True)
+@compiled_on_use(BLOCK)
 def momentum_jacobian(data, lower, diag, upper, r_c, r_f, par, memo, fns):
     """The exact tridiagonal derivative of the rate of u with respect to u (the steady
     solver's exact block for the steep regularised friction)."""
@@ -326,6 +342,97 @@ def momentum_jacobian(data, lower, diag, upper, r_c, r_f, par, memo, fns):
         _momentum_jacobian(data, lower, diag, upper, r_c, r_f, par, memo, fns)
     except Exception:
         diag[:] = np.nan
+
+
+@njit(cache=True)
+def _wall_state(side, T, r_c, r_f, par, tab, n):
+    """(kinetic-collisional viscosity, p_f, JJ slip coefficient) of a wall face."""
+    rho, d = par[1], par[2]
+    nu_max = par[MODEL + 1]
+    i0, i1 = (0, 1) if side == 0 else (n - 1, n - 2)
+    tw = par[8 + 3 * side] if par[16 + 3 * side] else core.log_extrapolate(T[i0], T[i1])
+    row = 2 * n + side
+    k_jj = core.jj_slip_coefficient(par[9 + 3 * side], rho, tab[row, 0], tab[row, 2],
+                                    math.sqrt(tw), nu_max)
+    return rho * d * math.sqrt(tw) * tab[row, 4], tab[row, 7], k_jj
+
+
+@njit(cache=True)
+def _profile(torque, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns):
+    """u (into ``u``) carrying ``torque`` = r^2 tau on every face from the inner wall's
+    condition outwards, the faces' shear rates into ``rates`` (also Newton's starts);
+    returns the mismatch of the outer wall's condition and its derivative in the
+    torque."""
+    h, n = par[0], u.size
+    model = par[MODEL:]
+    slopes = 0.0  # d (sum of h rate_k / r_f[k] over the inner faces) / d torque
+    for k in range(n + 1):
+        tau = torque / r_f[k] ** 2
+        rates[k] = core.shear_rate_from(tau, mu[k], pf[k], 0.0, rates[k], model, fns)
+        dk = 1.0 / (r_f[k] ** 2 * core.stress_slope(mu[k], pf[k], rates[k], model, fns))
+        if k == 0:
+            if par[14]:
+                s = (tau + 0.5 * k_in * h * rates[0]) / k_in
+                ds = (1.0 / r_f[0] ** 2 + 0.5 * k_in * h * dk) / k_in
+            else:
+                s, ds = 0.5 * h * rates[0], 0.5 * h * dk
+            u[0] = r_c[0] / r_f[0] * (par[3] + s)
+            slopes = ds / r_f[0]
+        elif k < n:
+            u[k] = r_c[k] * (u[k - 1] / r_c[k - 1] + h * rates[k] / r_f[k])
+            slopes += h * dk / r_f[k]
+    if par[17]:
+        s = -(torque / r_f[n] ** 2 + 0.5 * k_out * h * rates[n]) / k_out
+        ds = -(1.0 / r_f[n] ** 2 + 0.5 * k_out * h * dk) / k_out
+    else:
+        s, ds = -0.5 * h * rates[n], -0.5 * h * dk
+    return par[4] - r_f[n] * u[n - 1] / r_c[n - 1] - s, -r_f[n] * slopes - ds
+
+
+@njit(cache=True)
+def project_momentum(data, r_c, r_f, par, memo, fns):
+    """Replace u (``data[0]``) by the profile that satisfies the discrete momentum
+    equations exactly for the other fields: one torque on every face (each face's shear
+    rate the root of its stress, friction included) and both walls' conditions; the
+    torque by Newton safeguarded by bisection (the outer mismatch falls monotonically
+    with it). A first guess so made is already steady in u, which the steep regularised
+    friction term otherwise makes Newton's hardest part."""
+    rho, d = par[1], par[2]
+    T, nu = data[1], data[2]
+    n = T.size
+    gap = packing_gaps(data, par[MODEL + 1])
+    tab = coefficient_tables(nu, gap, par, memo, fns)
+    mu, pf = np.empty(n + 1), np.empty(n + 1)
+    for k in range(1, n):
+        mu[k] = rho * d * math.sqrt(0.5 * (T[k - 1] + T[k])) * tab[n + k, 4]
+        pf[k] = tab[n + k, 7]
+    mu[0], pf[0], k_in = _wall_state(0, T, r_c, r_f, par, tab, n)
+    mu[n], pf[n], k_out = _wall_state(1, T, r_c, r_f, par, tab, n)
+    u, rates = np.empty(n), np.full(n + 1, math.nan)
+    scale = 0.0  # a torque beyond the root: a Newtonian cell's at the largest viscosity,
+    for k in range(n + 1):  # plus the yield torque
+        scale = max(scale, r_f[k] ** 3 * mu[k] * abs(par[3] / r_f[0] - par[4] / r_f[n]) /
+                    (r_f[n] - r_f[0]) + r_f[k] ** 2 * pf[k])
+    lo, hi = -scale, scale
+    for _ in range(60):  # widen until the root is bracketed
+        if (_profile(lo, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns)[0] >= 0.0 >=
+                _profile(hi, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns)[0]):
+            break
+        lo, hi = 2.0 * lo, 2.0 * hi
+    g = 0.0
+    f, df = _profile(g, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns)
+    for _ in range(100):
+        if f > 0.0:
+            lo = g
+        else:
+            hi = g
+        step = g - f / df if df < 0.0 else math.nan
+        g = step if lo < step < hi else 0.5 * (lo + hi)
+        f, df = _profile(g, mu, pf, k_in, k_out, rates, u, r_c, r_f, par, fns)
+        if f == 0.0 or hi - lo <= 1e-14 * max(abs(lo), abs(hi)) or abs(
+                f) <= 1e-13 * abs(par[3] - par[4]):
+            break
+    data[0, :] = u
 
 
 class Kernel:
@@ -352,3 +459,7 @@ class Kernel:
 
     def rates(self, data, out):
         _rates(data, out, *self.args, self.fns)
+
+    def project_momentum(self, data):
+        """u of ``data`` replaced in place (:func:`project_momentum`)."""
+        project_momentum(data, *self.args, self.fns)

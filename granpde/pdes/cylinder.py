@@ -64,8 +64,8 @@ class CylinderPDE(GranularPDEBase):
     def rate_kernel(self):
         fns = self.scene.model.runtime[1]
         if self.kinetic:
-            return kinetic.rates, self.kernel.args, fns
-        return viscous.rates, (self.a, self.b, self.c, np.zeros(0)), fns
+            return kinetic.rates.get(), self.kernel.args, fns
+        return viscous.rates.get(), (self.a, self.b, self.c, np.zeros(0)), fns
 
     def rates(self, data: np.ndarray) -> np.ndarray:
         """The compiled right-hand side of ``data`` (fields [+ packing gap], cells)."""

@@ -36,10 +36,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from .. import core
-from .couette_kernel import memo_table, packing_gaps, seal_memo, store_coefficients
+from ..closures.runtime import compiled_on_use
+from .couette_kernel import cells_hold, fill_rows, memo_table, packing_gaps
 from .cylinder_common import (
     AXIS,
     FIXED,
@@ -94,46 +95,29 @@ def _face_values(v, q, i, j, nr, nz, along_r, nu_max):
 @njit(cache=True)
 def coefficient_table(nu, gap, nr, nz, par, memo, fns):
     """:func:`granpde.core.local` at the cells, the r-faces and the z-faces (wall faces:
-    nu and gap extrapolated from the two cells next to the wall). A memo filled for these
-    parameters is updated where nu or the gap changed only (the cells and the faces they
-    touch: a finite-difference column of nu recomputes a fifth of the table)."""
+    nu and gap extrapolated from the two cells next to the wall); rows of a memo that
+    hold their nu and gap already are kept (a finite-difference column of nu recomputes
+    the cells it moves and the faces they touch)."""
     model = par[MODEL:]
     nu_max = model[1]
     n = nr * nz
     rows = n + (nr + 1) * nz + nr * (nz + 1)
-    valid = memo.size == 1 + par.size + ROW * rows and memo[0] == 1.0
-    memo, tab, holds = memo_table(memo, par, nu, gap, rows)
-    if holds:
+    tab, valid = memo_table(memo, par, rows)
+    if cells_hold(tab, valid, nu, gap):
         return tab
-    for k in range(par.size):
-        if memo[1 + k] != par[k]:
-            valid = False
-    changed = np.ones((nr + 2, nz + 2), dtype=np.bool_)  # padded: walls look two cells in
     v, q = nu.reshape((nr, nz)), gap.reshape((nr, nz))
-    for k in range(n):
-        i, j = k // nz, k % nz
-        changed[i + 1, j + 1] = not valid or tab[k, 0] != nu[k] or tab[k, 1] != gap[k]
-        if changed[i + 1, j + 1]:
-            store_coefficients(tab, k, nu[k], gap[k], core.local(model, fns, nu[k], gap[k]))
+    nus, gaps = np.empty(rows), np.empty(rows)
+    nus[:n], gaps[:n] = nu, gap
     for i in range(nr + 1):
         for j in range(nz):
-            lo, hi = max(i - 1, 0), min(i, nr - 1)
-            if i == 0 or i == nr:
-                lo, hi = (0, 1) if i == 0 else (nr - 2, nr - 1)
-            if changed[lo + 1, j + 1] or changed[hi + 1, j + 1]:
-                x, y = _face_values(v, q, i, j, nr, nz, True, nu_max)
-                store_coefficients(tab, n + i * nz + j, x, y, core.local(model, fns, x, y))
+            nus[n + i * nz + j], gaps[n + i * nz + j] = _face_values(v, q, i, j, nr, nz, True,
+                                                                     nu_max)
     base = n + (nr + 1) * nz
     for i in range(nr):
         for j in range(nz + 1):
-            lo, hi = max(j - 1, 0), min(j, nz - 1)
-            if j == 0 or j == nz:
-                lo, hi = (0, 1) if j == 0 else (nz - 2, nz - 1)
-            if changed[i + 1, lo + 1] or changed[i + 1, hi + 1]:
-                x, y = _face_values(v, q, i, j, nr, nz, False, nu_max)
-                store_coefficients(tab, base + i * (nz + 1) + j, x, y,
-                                   core.local(model, fns, x, y))
-    seal_memo(memo, par)
+            k = base + i * (nz + 1) + j
+            nus[k], gaps[k] = _face_values(v, q, i, j, nr, nz, False, nu_max)
+    fill_rows(tab, valid, nus, gaps, model, fns)
     return tab
 
 
@@ -289,7 +273,7 @@ def _rates(data, out, a, b, c, memo, fns):
             dnu[i, j] = -(fz[5, i, j + 1] - fz[5, i, j]) / hz
 
 
-@cfunc(RATES, cache=True)
+@compiled_on_use(RATES)
 def rates(data, out, a, b, c, w, fns):
     """The kinetic (r, z) cell's right-hand side (a :data:`~granpde.pdes.spec.RATES`
     function; NaN rates where a closure fails)."""

@@ -14,9 +14,10 @@ form (:mod:`.cylinder_common`), :math:`\rho_s\phi\,\partial_t u = \Delta_r G/(r^
 from __future__ import annotations
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from .. import core
+from ..closures.runtime import compiled_on_use
 from .cylinder_common import (
     MODEL,
     NO_SLIP,
@@ -98,7 +99,7 @@ def _rates(data, out, a, b, c, fns):
     momentum_rates(fr[0], fz[0], r_c, hr, hz, inertia, out[0].reshape((nr, nz)))
 
 
-@cfunc(RATES, cache=True)
+@compiled_on_use(RATES)
 def rates(data, out, a, b, c, w, fns):
     """The viscous (r, z) cell's right-hand side (a :data:`~granpde.pdes.spec.RATES`
     function; NaN rates where a closure fails)."""

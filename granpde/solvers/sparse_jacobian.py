@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from ..core import to_x
+from ..pdes.spec import block_at, rates_at
 from ._compiled import _CBRT_EPS, _EPS, residual
 
 
@@ -162,13 +163,15 @@ class Pattern:
 
 
 @njit(cache=True)
-def coloured_jacobian(rates, block, a, b, c, w, fns, y, r0, kinds, scale, upper, tscale, cfield,
-                      weights, target, complements, exact_field, central, step, order, group_ptr,
-                      group_cells, cptr, cidx, tptr, trow, tpos, values):
+def coloured_jacobian(rates_address, block_address, a, b, c, w, fns, y, r0, kinds, scale, upper,
+                      tscale, cfield, weights, target, complements, exact_field, central, step,
+                      order, group_ptr, group_cells, cptr, cidx, tptr, trow, tpos, values):
     """CSR values of dR/dy (structure of :meth:`Pattern.matrix_structure`) by finite
     differences, field by field and colour by colour as the banded path (forward, or
     ``central``; relative step ``step``, or if 0 the banded path's); the tridiagonal
-    self-derivative of ``exact_field`` (if >= 0, 1-D grids) from ``block``."""
+    self-derivative of ``exact_field`` (if >= 0, 1-D grids) from ``block``; the rate and
+    block functions come as machine addresses."""
+    rates, block = rates_at(rates_address), block_at(block_address)
     nf, nc = y.shape
     pos = np.empty(nf, dtype=np.int64)
     for p in range(nf):

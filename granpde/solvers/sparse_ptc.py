@@ -15,8 +15,8 @@ import numpy as np
 
 from ._compiled import constraint_row
 from ._ptc import (
-    CENTRAL_CELLS,
     CHORD_INNER,
+    CHORD_RATE,
     COLLAPSED,
     CONVERGED,
     MAX_DTAU,
@@ -60,7 +60,7 @@ class SparseNewton:
                                    krylov=krylov, order=order)
         self.method = "krylov" if krylov else "direct"
         self.row = np.zeros(nf * nc)
-        self.central = nc > CENTRAL_CELLS
+        self.central = problem.central
 
     def residual(self, y) -> float:
         """R(y) into ``p.res``; returns max |scaled residual|."""
@@ -72,9 +72,9 @@ class SparseNewton:
         ptr, cells = self.pattern.colour_groups
         cptr, cidx = self.pattern.neighbours
         tptr, trow, tpos = self.pattern.transpose
-        coloured_jacobian(p.rates, p.block, *p.args, p.fns, y, self.res, *p._common(),
-                          p.complements, p.exact_field, self.central, spec_step(p.spec),
-                          p.order_array, ptr,
+        coloured_jacobian(p.rates.address, p.block.address, *p.args, p.fns, y, self.res,
+                          *p._common(), p.complements, p.exact_field, self.central,
+                          spec_step(p.spec), p.order_array, ptr,
                           cells, cptr, cidx, tptr, trow, tpos, self.values)
         if self.bordered:
             constraint_row(y, p.kinds, p.transforms.scale, p.transforms.upper, p.cfield,
@@ -187,8 +187,11 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
                         return STALLED, iteration - 1, jacobians, norm
                 return COLLAPSED, iteration - 1, jacobians, norm
         jac_at_start = False
-        chord = inner <= CHORD_INNER
+        last_norm = norm
         norm = float(np.max(np.abs(newton.p.scaled)))
+        # a fast step passes its Jacobian on, unless a stale Jacobian's step left most of
+        # the residual
+        chord = inner <= CHORD_INNER and not (stale and norm > CHORD_RATE * last_norm)
         stall = stall + 1 if norm > 0.5 * best else 0
         best = min(best, norm)
         history[iteration] = norm

@@ -23,7 +23,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..closures.runtime import NO_FUNCTIONS
+from ..closures.runtime import CompiledOnUse, no_functions
 from ..pdes.spec import SteadySpec
 from . import _compiled, _ptc, sparse_ptc
 from .transforms import Transforms
@@ -83,6 +83,23 @@ ORDERS = (2, 4, 6)
 METHODS = ("auto", "banded", "sparse", "krylov")
 
 
+_LOADED: set[tuple] = set()
+
+
+def load(dispatcher, args) -> None:
+    """Compile, or load from numba's disk cache, ``dispatcher``'s machine code for these
+    arguments now (a no-op once loaded; the check costs microseconds, numba's typing of
+    the arguments a millisecond)."""
+    key = (dispatcher, *((type(a), a.dtype, a.ndim, a.flags.c_contiguous, a.flags.writeable)
+                         if isinstance(a, np.ndarray) else type(a) for a in args))
+    if key not in _LOADED:
+        sig = tuple(dispatcher.typeof_pyval(a) for a in args)
+        if sig not in dispatcher.overloads:
+            dispatcher.compile(sig)
+        if len(_LOADED) < 64:
+            _LOADED.add(key)
+
+
 def _kernels(pde, state, order: int) -> tuple:
     """``(rates, args, fns)``: the compiled rate function (:data:`~granpde.pdes.spec.RATES`),
     its four array arguments and the closure-function slots, for a granpde PDE or any
@@ -96,8 +113,8 @@ def _kernels(pde, state, order: int) -> tuple:
     shape = state.grid.shape
     scalar = state.data.shape == shape
     if len(shape) == 1:
-        return _compiled.rhs_cfunc(rhs, scalar), (empty,) * 4, NO_FUNCTIONS
-    return _compiled.grid_rhs_cfunc(rhs, scalar, shape), (empty,) * 4, NO_FUNCTIONS
+        return _compiled.rhs_cfunc(rhs, scalar), (empty,) * 4, no_functions()
+    return _compiled.grid_rhs_cfunc(rhs, scalar, shape), (empty,) * 4, no_functions()
 
 
 _KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compiled.LOGIT}
@@ -145,9 +162,10 @@ class SteadyProblem:
         self.labels = [f.name for f in self.spec.fields]
         self.transforms = Transforms(self.spec)
         self.rates, self.args, self.fns = _kernels(pde, state, order)
-        self.exact_field, self.block = -1, _compiled.no_block
+        self.exact_field, self.block = -1, _compiled.no_block.get()
         if self.spec.exact_block is not None:
-            self.exact_field, self.block = self.spec.exact_block
+            self.exact_field, block = self.spec.exact_block
+            self.block = block.get() if isinstance(block, CompiledOnUse) else block
         self.template = state
         if state is None:
             self.shape = (len(self.spec.fields), cells)
@@ -164,6 +182,8 @@ class SteadyProblem:
         self.weights = np.ascontiguousarray(self.weights, dtype=float)
         self.order_array = np.array(self.order)
         self.bw = nf * (self.reach + 1) - 1
+        self.central = (self.shape[1] > _ptc.CENTRAL_CELLS if self.spec.central is None
+                        else self.spec.central)
         self.scaled = np.empty(self.shape)
         self.complements = int(np.sum(self.kinds == _compiled.LOGIT)) if self.spec.complements \
             else 0
@@ -179,9 +199,9 @@ class SteadyProblem:
         """R in state order; with a constraint, its row replaces the field's last cell
         (NaN where the kernel failed, e.g. a value rounded onto a pole)."""
         res = np.empty(self.shape)
-        _compiled.residual(self.rates, *self.args, self.fns, np.ascontiguousarray(y),
-                           *self._common(),
-                           res, self.scaled, *self._work)
+        _compiled.residual_at(self.rates.address, *self.args, self.fns,
+                              np.ascontiguousarray(y), *self._common(), res, self.scaled,
+                              *self._work)
         return res
 
     def interleave(self, a: np.ndarray) -> np.ndarray:
@@ -196,32 +216,40 @@ class SteadyProblem:
         """dR/dy in band storage (interleaved, permuted unknowns), by forward or central
         differences."""
         ab = np.empty((2 * self.bw + 1, y.size))
-        _compiled.banded_jacobian(self.rates, self.block, *self.args, self.fns,
-                                  np.ascontiguousarray(y),
-                                  r0, *self._common(), self.spec.stencil, self.reach,
-                                  self.order_array,
-                                  self.complements, self.exact_field, central, ab)
+        _compiled.banded_jacobian_at(self.rates.address, self.block.address, *self.args,
+                                     self.fns, np.ascontiguousarray(y), r0, *self._common(),
+                                     self.spec.stencil, self.reach, self.order_array,
+                                     self.complements, self.exact_field, central, ab)
         return ab
 
     def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step,
               method: str = "auto"):
         """Run the loop from ``y`` (updated in place): ``(status, iterations, jacobians,
-        residual, history)``; ``method`` (:data:`METHODS`) picks the linear algebra."""
+        residual, history, seconds)``; ``method`` (:data:`METHODS`) picks the linear
+        algebra; the seconds are the loop's own (not the loading of its machine code, once
+        per process, from numba's disk cache)."""
         history = np.full(max_iter + 1, np.nan)
         path = self.linear_path(method)
         if path != "banded":
             newton = sparse_ptc.SparseNewton(self, "direct" if path == "sparse" else
                                              "krylov" if path == "krylov" else "auto")
+            start = time.perf_counter()
             status, iterations, jacobians, norm = sparse_ptc.ptc(
                 newton, y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau,
                 max_step=max_step, history=history)
-            return status, iterations, jacobians, norm, [float(v) for v in
-                                                         history[:iterations + 1]]
-        status, iterations, jacobians, norm = _ptc.ptc(
-            self.rates, self.block, *self.args, self.fns, y, *self._common(), self.spec.stencil,
-            self.reach, self.order_array, self.complements, self.exact_field, tol, floor_tol,
-            max_iter, dtau, max_step, history)
-        return status, iterations, jacobians, norm, [float(v) for v in history[:iterations + 1]]
+            return (status, iterations, jacobians, norm,
+                    [float(v) for v in history[:iterations + 1]], time.perf_counter() - start)
+        args = (self.rates.address, self.block.address, *self.args, self.fns, y,
+                *self._common(),
+                self.spec.stencil, self.reach, self.order_array, self.complements,
+                self.exact_field, self.central, tol, floor_tol, max_iter, dtau, max_step,
+                history)
+        load(_ptc.ptc, args)
+        start = time.perf_counter()
+        status, iterations, jacobians, norm = _ptc.ptc(*args)
+        seconds = time.perf_counter() - start
+        return (status, iterations, jacobians, norm,
+                [float(v) for v in history[:iterations + 1]], seconds)
 
     def linear_path(self, method: str) -> str:
         """``"banded"`` (1-D grids), ``"sparse"`` (direct), ``"krylov"`` or, for
@@ -266,6 +294,7 @@ def solve_steady(
     unknowns: np.ndarray | None = None,
     order: int = 2,
     method: str = "auto",
+    improve: bool | None = None,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -293,6 +322,10 @@ def solve_steady(
             1-D grid and the sparse path on a 2-D grid (coloured sparse Jacobian,
             SuperLU, ILU-preconditioned GMRES for large systems); ``"sparse"`` and
             ``"krylov"`` force one of those (on 1-D grids too: same iterates as banded).
+        improve: let a PDE with an ``improve_guess(data)`` method improve the start
+            (it returns better data, e.g. some fields made exact for the others, or
+            None); default: for its own first guess and for ``unknowns`` (a transfer
+            between grids), not for a ``state`` (a warm start is close already).
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
@@ -304,21 +337,27 @@ def solve_steady(
     elif state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec, order)
+    if improve is None:  # a first guess or a transfer between grids; not a warm start
+        improve = state is None
+    improve = improve and order == 2 and hasattr(pde, "improve_guess")
     if unknowns is None:
         x = first if first is not None else np.asarray(state.data, dtype=float)
         prob.transforms.check_domain(x.reshape(prob.shape), prob.labels)
-        y = prob.transforms.to_y(x.reshape(prob.shape))
+        x = x.reshape(prob.shape)
+        better = pde.improve_guess(np.ascontiguousarray(x)) if improve else None
+        y = prob.transforms.to_y(x if better is None else better)
     else:
         y = np.array(unknowns, dtype=float).reshape(prob.shape)
         if not np.all(np.isfinite(y)):
             msg = "unknowns must be finite"
             raise ValueError(msg)
+        better = pde.improve_guess(prob.transforms.to_x(y)[0]) if improve else None
+        if better is not None:
+            y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
-    start = time.perf_counter()
-    status, iterations, jacobians, norm, history = prob.solve(
+    status, iterations, jacobians, norm, history, seconds = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
         method=method)
-    seconds = time.perf_counter() - start
     if status in (_ptc.CONVERGED, _ptc.STALLED):
         return SteadyResult(None, norm, iterations, seconds, history, jacobians,
                             status == _ptc.STALLED, y, prob)

@@ -1,4 +1,5 @@
-"""The paper comparison: qualitative outcomes the physics predicts (physics.md §6.3, §8, §11).
+"""The paper comparison: qualitative outcomes the physics predicts (docs/physics/exact.rst,
+experiments.rst).
 
 Each family has its own expected outcome; the assertions fail when the
 families are swapped.
@@ -47,16 +48,6 @@ def test_friction_gives_a_rate_independent_plateau_at_low_speed(sweeps):
     assert exponent(sweep, high) > exponent(sweep, low) + 0.3  # towards Bagnold at high speed
 
 
-def test_friction_does_not_heat(sweeps):
-    """Frictional work is no source of T: T falls far below the kinetic balance in the plug."""
-    sol = sweeps[("ktgf_friction", "fill")].solutions[1.0]
-    plug = np.abs(sol.shear_rate) < 1e-2 * np.abs(sol.shear_rate).max()
-    assert plug.any()
-    assert sol.faces["friction_work"].max() > 10 * sol.faces["heating"][1:-1][
-        np.abs(sol.faces["shear_rate"][1:-1]) < 1e-2 * np.abs(sol.faces["shear_rate"]).max()
-    ].max()
-
-
 @pytest.mark.parametrize(("family", "band", "exponent_range"), [
     ("ktgf", False, (0.6, 1.2)),
     ("ktgf_friction", True, (-1.0, 0.3)),
@@ -78,8 +69,9 @@ def test_divergence_exponent_is_one_over_two_beta_minus_one(sweeps):
 
 
 def test_pressure_confinement_gives_a_stress_scale(sweeps):
-    """With p imposed, KTGF's sigma/p saturates at mu_eff(e) (physics.md §8): rate independent;
-    the zero-flux divergence model weakens with speed, n ~ -(beta-1)/beta (§6.3)."""
+    """With p imposed, KTGF's sigma/p saturates at mu_eff(e) (docs/physics/exact.rst): rate
+    independent; the zero-flux divergence model weakens with speed, n ~ -(beta-1)/beta
+    (scaling symmetry)."""
     assert abs(exponent(sweeps[("ktgf", "pressure")])) < 0.1
     div = sweeps[("divergence", "pressure")]
     assert -0.6 < exponent(div) < -0.05

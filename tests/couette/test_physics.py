@@ -1,5 +1,5 @@
 """Steady Couette physics: Newtonian limit, torque balance, convergence order, scale
-invariance, radial balance and the dense-limit shear band (physics.md §6.3, §7)."""
+invariance, radial balance and the dense-limit shear band (docs/physics/exact.rst, couette.rst)."""
 
 from __future__ import annotations
 
@@ -165,7 +165,7 @@ def test_profiles_scale_with_wall_speed(name):
             np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-6 * np.max(np.abs(want)))
 
 
-# --- dense-limit shear band (physics.md §6.3) --------------------------------------------
+# --- dense-limit shear band (docs/physics/exact.rst) -----------------------------------
 
 THIN_GAP_D = 28  # gap in grain diameters (r_inner = 1 m: gap / radius = 0.056)
 # fit window, in d from the inner wall: dense (nu > 0.6), and 5 d clear of the adiabatic
@@ -238,3 +238,47 @@ def test_walls_slip_only_where_partial_slip_is_set(torque_solutions):
             else:
                 assert slip == 0.0, name
                 assert sol.faces["shear_rate"][k] == pytest.approx(2 * arg / h, rel=1e-12)
+
+
+@pytest.mark.parametrize("fill", [0.58, 0.6])
+def test_frictional_work_heats_only_when_switched_into_the_source(fill):
+    """The default KTGF + friction cell (MFiX's and OpenFOAM's choice) against the same
+    cell with the frictional work switched into the energy source: in the plug, where
+    the frictional work is thousands of times the kinetic heating, the switch warms the
+    material (T 1.3-1.7 times higher in these cells, conduction from the sheared band
+    still dominating), and each run closes its own energy balance, the frictional work
+    counted as lost in one and as heat in the other."""
+    from granpde.bench.conservation import check_all
+
+    cold = scene("ktgf_friction", fill=fill, cells=64)
+    warm = cold.with_(model=cold.model.vary(frictional_heating=True))
+    off, on = solve_couette(cold), solve_couette(warm)
+    works = np.asarray(off.faces["friction_work"])
+    plug = 0.5 * (works[1:] + works[:-1]) > 10 * 0.5 * (
+        np.asarray(off.faces["heating"])[1:] + np.asarray(off.faces["heating"])[:-1])
+    assert plug.sum() >= 16
+    assert np.min(on.temperature[plug] / off.temperature[plug]) > 1.2
+    for sol in (off, on):
+        balances = check_all(sol)
+        for name in ("mechanical_work", "thermal", "energy"):
+            assert balances[name].relative_error < 1e-8, (name, balances[name])
+
+
+def test_without_conduction_each_cell_is_homogeneous_shear():
+    """The algebraic local balance (conduction off): every cell's temperature is the one of
+    homogeneous simple shear at the cell's fraction and shear rate (an independent,
+    exact formula), to the discretisation's error (heating averaged over a cell's two
+    faces against the cell's own shear rate: second order)."""
+    from granpde.scenes.simple_shear import SimpleShear, solve_simple_shear
+
+    errors = []
+    for cells in (64, 128):  # a thin, pressure-confined gap: far from walls' reach
+        sol = solve_couette(scene("divergence", cells=cells).with_(
+            conduction=False, r_inner=1.0, r_outer=1.01, fill=None, pressure=500.0))
+        exact = np.array([solve_simple_shear(SimpleShear(
+            sol.scene.model, nu, abs(rate), D, RHO)).temperature
+            for nu, rate in zip(sol.nu, sol.shear_rate, strict=True)])
+        inner = slice(2, -2)  # the wall cells see the wall faces' half-cell rates
+        errors.append(np.max(np.abs(sol.temperature[inner] / exact[inner] - 1)))
+    assert errors[0] < 1e-2
+    assert errors[0] / errors[1] > 3.0
