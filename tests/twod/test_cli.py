@@ -73,12 +73,12 @@ def test_json_contract(tmp_path, capsys, kind, split, family, model):
 
 
 @pytest.mark.parametrize(("changes", "message"), [
-    ({"split": "r_split = 0.085"}, "r_split is for a split bottom"),
+    ({"split": "r_split = 0.085"}, "unknown key 'r_split' in [geometry]"),
     ({"kind": "split_bottom", "split": "r_split = 0.2"}, "r_split must lie between"),
-    ({"kind": "split_bottom"}, "missing key(s) r_split"),
-    ({"cells_r": 3}, "cells_r must be an integer >= 4"),
+    ({"kind": "split_bottom"}, "[geometry] needs r_split"),
+    ({"cells_r": 3}, "cells_r must be an integer in [4, 1024]"),
     ({"model": "viscosity = -1.0"}, "viscosity must be > 0"),
-    ({"kind": "bowl"}, "unknown scene kind 'bowl'"),
+    ({"kind": "bowl"}, "kind must be one of"),
     ({"family": "mu_i", "model": "", "kind": "split_bottom", "split": "r_split = 0.085\n"
       "[walls.bottom]\nslip = 'johnson_jackson'"}, "no granular temperature"),
 ])
