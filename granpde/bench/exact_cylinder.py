@@ -12,7 +12,7 @@ Bessel eigenfunctions (:math:`\phi'' + \phi'/r - \phi/r^2 = -k^2\phi`) vanishing
 :math:`R_i` and, for the roots :math:`k_n` of :math:`\phi(R_o) = 0`, at :math:`R_o`;
 they are orthogonal with weight r, so
 :math:`c_n = \int(\Omega r\mathrm{H}(r-R_s) - u_C)\phi_n r\,dr / \int\phi_n^2 r\,dr`
-(quadrature split at :math:`R_s`). The cosh ratio is evaluated as
+(Gauss-Legendre quadrature split at :math:`R_s`). The cosh ratio is evaluated as
 :math:`e^{-kz}(1 + e^{-2k(H-z)})/(1 + e^{-2kH})` (no overflow).
 """
 
@@ -22,7 +22,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.integrate import quad
 from scipy.optimize import brentq
 from scipy.special import j1, y1
 
@@ -62,20 +61,19 @@ class SplitBottomSeries:
 
     @cached_property
     def coefficients(self) -> np.ndarray:
+        """c_n by Gauss-Legendre quadrature on [R_i, R_s] and [R_s, R_o] separately (the
+        floor's step at R_s), 8 points per half-wave of the last eigenfunction."""
+        nodes, weights = np.polynomial.legendre.leggauss(8 * (self.terms + 8))
         out = np.empty(self.terms)
-        lo, hi, split = self.r_inner, self.r_outer, self.r_split
+        pieces = [(self.r_inner, self.r_split, 0.0), (self.r_split, self.r_outer, self.omega)]
         for n, k in enumerate(self.roots):
-            def phi(r, k=k):
-                return self._phi(k, r)
-
-            def floor(r, phi=phi):
-                bottom = self.omega * r if r > split else 0.0
-                return (bottom - self.couette(r)) * phi(r) * r
-
-            num = (quad(floor, lo, split, limit=400, epsabs=1e-15, epsrel=1e-10)[0]
-                   + quad(floor, split, hi, limit=400, epsabs=1e-15, epsrel=1e-10)[0])
-            den = quad(lambda r, phi=phi: phi(r) ** 2 * r, lo, hi, limit=400, epsabs=1e-15,
-                       epsrel=1e-10)[0]
+            num = den = 0.0
+            for lo, hi, turning in pieces:
+                r = 0.5 * (hi - lo) * nodes + 0.5 * (hi + lo)
+                w = 0.5 * (hi - lo) * weights
+                phi = self._phi(k, r)
+                num += np.sum(w * (turning * r - self.couette(r)) * phi * r)
+                den += np.sum(w * phi**2 * r)
             out[n] = num / den
         return out
 
