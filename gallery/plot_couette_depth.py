@@ -88,7 +88,7 @@ assert np.all(np.diff(k_width) > 0)  # the divergence model's band too
 assert k_width[-1] > 1.1 * k_width[0]
 
 mu_i.plot(OUT / "couette_depth_mu_i.png")
-kinetic.plot(OUT / "couette_depth_divergence.png")
+kinetic.plot(OUT / "couette_depth.png")
 fig, ax = plt.subplots(figsize=(4.5, 3.4), constrained_layout=True)
 ax.plot(width, 1e3 * mu_i.z, label="mu(I), Henann's cell")
 ax.plot(k_width, 1e3 * kinetic.z, label="divergence, 20 mm deep, V = 0.1 m/s")

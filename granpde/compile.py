@@ -58,18 +58,24 @@ def _scenes():
 def warm() -> dict:
     """Compile or load every built-in kernel: ``{"seconds", "compiled"}``."""
     from .analysis.couette import solve_couette
+    from .analysis.cylinder import solve_cylinder
     from .models import FACTORIES
+    from .scenes.cylinder import couette_depth
     from .scenes.simple_shear import SimpleShear, solve_simple_shear
+    from .schema.keys import KINDS
 
+    sheared = KINDS["simple_shear"].families  # the families with a homogeneous-shear state
     start = time.perf_counter()
     with counting_compilations() as counter:
         for scene, options in _scenes():
             sol = solve_couette(scene, **options)
             sol.to_dict()
             sol.pde.evolution_rate(sol.state)
-        for factory in FACTORIES.values():
-            model = factory()
+        for family in sheared:
+            model = FACTORIES[family]()
             solve_simple_shear(SimpleShear(model, 0.55, 10.0, 1e-3, 2500.0))
             if model.is_kinetic:
                 model.coefficients(np.array([0.3, 0.55]))
+        for family in ("ktgf", "ktgf_friction", "mu_i", "newtonian"):  # the (r, z) kernels
+            solve_cylinder(couette_depth(FACTORIES[family](), omega=0.5, cells_r=8, cells_z=8))
     return {"seconds": time.perf_counter() - start, "compiled": counter.count}

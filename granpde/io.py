@@ -91,11 +91,13 @@ def _cylinder(v: ValidScene, source=None) -> tuple[object, dict]:
         options["fraction"] = material["fraction"]
     options.update({k: numerics[k] for k in ("cells_r", "cells_z", "shear_rate_reg",
                                              "radial_mobility") if numerics.get(k) is not None})
-    walls = {side: _build(CellWall, source, **{k: x for k, x in v.values[f"walls.{side}"].items()
-                                               if x is not None})
-             for side in ("inner", "outer", "bottom", "top")
-             if any(x is not None for k, x in v.values[f"walls.{side}"].items()
-                    if k in ("slip", "temperature", "value"))}
+    walls = {}
+    for side in ("inner", "outer", "bottom", "top"):
+        given = {k: x for k, x in v.values[f"walls.{side}"].items() if x is not None}
+        if "frictionless" in given:  # the viscous families' switch
+            given["slip"] = "frictionless" if given.pop("frictionless") else "no_slip"
+        if any(k in given for k in ("slip", "temperature", "value")):
+            walls[side] = _build(CellWall, source, **given)
     if v.kind == "split_bottom":
         sides = {walls[s] for s in ("inner", "outer", "bottom") if s in walls}
         if len(sides) > 1:

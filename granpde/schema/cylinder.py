@@ -3,12 +3,15 @@
 
 from __future__ import annotations
 
+import inspect
+
 from .. import models
 from .._checks import MAX_ITER, MAX_TOL, MIN_TOL
 from ..scenes.couette import MAX_RADIUS, MAX_SPEED, TEMPERATURE_CONDITIONS
 from ..scenes.cylinder import MIN_CELLS, CellWall
 from ..solvers.steady import solve_steady
 from .types import (
+    BOOLEAN,
     FRACTION,
     INTEGER,
     NONNEGATIVE,
@@ -22,10 +25,13 @@ from .types import (
 )
 
 KINETIC = models.KINETIC_FAMILIES
+#: the families without a granular temperature: their walls stick or slip freely
+VISCOUS = ("mu_i", "newtonian")
 #: the families of the (r, z) cells
-FAMILIES = (*KINETIC, "mu_i", "newtonian")
+FAMILIES = (*KINETIC, *VISCOUS)
 #: most cells along r or z of a scene file
 MAX_CELLS_2D = 1024
+_RESTITUTION = inspect.signature(models.ktgf).parameters["restitution"].default
 
 
 def _geometry(split: bool) -> Section:
@@ -67,17 +73,20 @@ MATERIAL = Section("material", (
     Key("density", NUMBER, "grain (solid) density rho_s", "kg/m^3", range=POSITIVE,
         example=2450.0),
     Key("restitution", NUMBER, "coefficient of restitution e of grain collisions",
-        range=FRACTION, families=KINETIC),
+        default=_RESTITUTION, range=FRACTION, families=KINETIC),
     Key("fraction", NUMBER, "solids fraction of the hydrostatic pressure (default nu_max)",
-        range=Range(0.0, models.NU_MAX_BOUND, low_open=True), families=("mu_i", "newtonian")),
+        range=Range(0.0, models.NU_MAX_BOUND, low_open=True), families=VISCOUS,
+        example=0.62),
 ), "the grains", required=True, required_keys=("diameter", "density"))
 
 
 def _wall(side: str) -> Section:
     jj = (("slip", ("johnson_jackson",)), ("temperature", ("johnson_jackson",)))
     return Section(f"walls.{side}", (
-        Key("slip", STRING, "no slip, Johnson-Jackson partial slip (kinetic families) or "
-            "frictionless (zero shear stress)", choices=CellWall.SLIPS),
+        Key("slip", STRING, "no slip, Johnson-Jackson partial slip or frictionless (zero "
+            "shear stress)", choices=CellWall.SLIPS, families=KINETIC),
+        Key("frictionless", BOOLEAN, "zero shear stress (false: no slip)",
+            families=VISCOUS, example=True),
         Key("temperature", STRING, "granular-temperature condition (kinetic families)",
             choices=TEMPERATURE_CONDITIONS, families=KINETIC),
         Key("specularity", NUMBER, "Johnson-Jackson specularity coefficient", default=0.5,
@@ -98,7 +107,7 @@ NUMERICS = Section("numerics", (
     Key("max_iter", INTEGER, "most pseudo-time steps per solve",
         default=solve_steady.__kwdefaults__["max_iter"], range=Range(1, MAX_ITER)),
     Key("shear_rate_reg", NUMBER, "regularisation of the mu(I) viscosity (default 1e-3 of "
-        "the drive's shear rate)", "1/s", range=POSITIVE, families=("mu_i",)),
+        "the drive's shear rate)", "1/s", range=POSITIVE, families=("mu_i",), example=1e-3),
     Key("radial_mobility", NUMBER, "scale of the solids' column flux (pseudo-time only)",
         default=1.0, range=POSITIVE, families=KINETIC),
 ), "grids and steady solver")

@@ -53,8 +53,10 @@ FAMILIES = tuple(models.FACTORIES)
 KINETIC = models.KINETIC_FAMILIES
 #: the families solved by the steady solver (tolerance and iterations apply)
 SOLVED = (*KINETIC, "nonlocal")
+#: the families of the radial cells (the newtonian fluid lives in the (r, z) cells)
+RADIAL = tuple(f for f in FAMILIES if f != "newtonian")
 #: the families whose Couette cell may be closed at a fill (nonlocal: uniform packing)
-FILLED = tuple(f for f in FAMILIES if f != "nonlocal")
+FILLED = tuple(f for f in RADIAL if f != "nonlocal")
 _COUETTE = _defaults(Couette)
 _WALL = _defaults(Wall)
 _SOLVER = {k: p.default for k, p in inspect.signature(solve_steady).parameters.items()}
@@ -282,7 +284,7 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          (SHEAR_DRIVE, MATERIAL, SHEAR_CONFINEMENT), "simple_shear.toml", FILLED),
     Kind("couette", "the Couette cell: granular material between coaxial cylinders",
          (GEOMETRY, COUETTE_DRIVE, MATERIAL, COUETTE_CONFINEMENT, _wall("inner"),
-          _wall("outer"), PHYSICS, NUMERICS), "couette_divergence.toml"),
+          _wall("outer"), PHYSICS, NUMERICS), "couette_divergence.toml", RADIAL),
     *CYLINDER_KINDS,
 )}
 def scene_section() -> Section:

@@ -80,7 +80,7 @@ def test_json_contract(tmp_path, capsys, kind, split, family, model):
     ({"model": "viscosity = -1.0"}, "viscosity must be > 0"),
     ({"kind": "bowl"}, "kind must be one of"),
     ({"family": "mu_i", "model": "", "kind": "split_bottom", "split": "r_split = 0.085\n"
-      "[walls.bottom]\nslip = 'johnson_jackson'"}, "no granular temperature"),
+      "[walls.bottom]\nslip = 'johnson_jackson'"}, "slip is not used by the mu_i family"),
 ])
 def test_bad_input_exits_2_with_one_line(tmp_path, capsys, changes, message):
     path = _write(tmp_path, **changes)
