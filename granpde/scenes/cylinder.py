@@ -26,7 +26,7 @@ import numpy as np
 
 from .._checks import check_positive, check_range, check_scalar
 from ..models import Model
-from .couette import MAX_SPEED, SLIP_CONDITIONS, Wall
+from .couette import MAX_SPEED, MIN_GAP_DIAMETERS, SLIP_CONDITIONS, Wall
 
 SIDES = ("inner", "outer", "bottom", "top")
 #: smallest number of cells in each direction (wall values extrapolate over two cells)
@@ -139,6 +139,12 @@ class Cylinder:
         for name in ("height", "diameter", "density", "radial_mobility"):
             check_positive(name, getattr(self, name))
         check_range("gravity", self.gravity, 0.0, math.inf)
+        for name, size in (("gap r_outer - r_inner", self.gap), ("height", self.height)):
+            if size < MIN_GAP_DIAMETERS * self.diameter:
+                msg = (f"the {name} = {size:g} m is {size / self.diameter:.3g} grain diameters "
+                       f"(diameter = {self.diameter:g} m): a continuum model needs at least "
+                       f"{MIN_GAP_DIAMETERS:g}; is the diameter in metres?")
+                raise ValueError(msg)
         check_range("p_top", self.p_top, 0.0, math.inf)
         if self.model.family != "newtonian" and self.p_top <= 0:
             msg = f"p_top must be > 0 [Pa] for the {self.model.family} family, got {self.p_top}"

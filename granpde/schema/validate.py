@@ -309,17 +309,19 @@ def _high_order(v: ValidScene) -> str | None:
 
 
 _BOTH = ("simple_shear", "couette")
+#: every kind with grains ((r, z) cells included)
+_GRAINS = (*_BOTH, "couette_depth", "split_bottom")
 RULES = (
     Rule("diameter", f"the grain diameter lies in [{MIN_DIAMETER:g}, {MAX_DIAMETER:g}] m",
-         _BOTH, _diameter),
+         _GRAINS, _diameter),
     Rule("density", f"the grain density lies in [{MIN_DENSITY:g}, {MAX_DENSITY:g}] kg/m^3",
-         _BOTH, _density),
+         _GRAINS, _density),
     Rule("radii", f"radii above {MM_RADIUS:g} m with a gap above {MM_GAP:g} m are taken "
          "for millimetres", ("couette",), _radii),
     Rule("speeds", f"wall speeds are at most {MAX_FILE_SPEED:g} m/s", ("couette",), _speeds),
     Rule("mu_i drive", "mu_i: the inner cylinder turns faster than the outer one",
          ("couette",), _mu_i_drive),
-    Rule("mu_i ratio", "mu_i: mu_2 > mu_s", _BOTH, _mu_i_ratio),
+    Rule("mu_i ratio", "mu_i: mu_2 > mu_s", _GRAINS, _mu_i_ratio),
     Rule("high order", "order 4 and 6: models without friction, at most "
          f"{MAX_CELLS_HIGH_ORDER} cells", ("couette",), _high_order),
 )

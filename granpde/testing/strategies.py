@@ -224,6 +224,10 @@ def model_options(family: str, **fixed) -> st.SearchStrategy[dict]:
     return st.fixed_dictionaries(drawn)
 
 
+#: the families whose options :func:`model_options` draws (the kinetic closures or mu(I))
+_DRAWN = ("divergence", "ktgf", "ktgf_friction", "mu_i")
+
+
 @functools.lru_cache(maxsize=256)
 def _cached(family: str, items: tuple) -> Model:
     return build(family, **dict(items))
@@ -243,7 +247,7 @@ def models(family: str | None = None, **fixed) -> st.SearchStrategy[Model]:
     Each distinct model compiles a kernel (about 0.3 s), so pass a small
     ``sampled_from`` for ``restitution`` when many examples are drawn.
     """
-    families = sorted(FACTORIES) if family is None else [family]
+    families = sorted(_DRAWN) if family is None else [family]
     return st.sampled_from(families).flatmap(
         lambda fam: model_options(fam, **fixed).map(lambda o: cached_model(fam, **o))
     )
