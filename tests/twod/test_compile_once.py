@@ -28,7 +28,9 @@ def counts():
     for m in MODULES:
         for name, f in vars(m).items():
             if isinstance(f, CPUDispatcher):
-                out[f"{m.__name__}.{name}"] = (len(f.signatures), f.stats.cache_misses)
+                misses = f.stats.cache_misses  # a count per signature in some numba versions
+                misses = sum(misses.values()) if isinstance(misses, dict) else int(misses)
+                out[f"{m.__name__}.{name}"] = (len(f.signatures), misses)
     return out
 
 first = couette_depth(models.ktgf(), r_inner=0.05, r_outer=0.07, height=0.01, omega=20.0,
