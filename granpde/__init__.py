@@ -10,6 +10,17 @@ from .testing import check_closure
 
 __version__ = "0.1.0"
 
+
+
+def __getattr__(name):  # granpde.sweep(...) without importing the sweep machinery up front
+    if name == "sweep":
+        import importlib
+
+        return importlib.import_module(".sweep", __name__)
+    msg = f"module 'granpde' has no attribute {name!r}"
+    raise AttributeError(msg)
+
+
 __all__ = [
     "SimpleShear",
     "__version__",

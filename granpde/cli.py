@@ -14,6 +14,7 @@ import numpy as np
 from . import io, models
 from .bench import add_parser as add_bench_parser
 from .scenes.simple_shear import SimpleShear, solve_simple_shear
+from .sweep.cli import add_sweep_parsers
 
 EXIT_BAD_INPUT = 2
 EXIT_SOLVER = 3
@@ -166,6 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--no-progress", action="store_true", help="no progress bar")
     compare.set_defaults(func=cmd_compare)
     add_bench_parser(sub)
+    add_sweep_parsers(sub)
     table = sub.add_parser("table", help="homogeneous-shear table of the model families")
     table.add_argument("--shear-rate", type=float, default=10.0, help="1/s")
     table.add_argument("--diameter", type=float, default=1e-3, help="m")

@@ -33,7 +33,7 @@ class Branch:
     #: arclength of each point from the first
     s: list[float] = field(default_factory=list)
     folds: list[float] = field(default_factory=list)
-    #: why the continuation stopped: "target", "steps", "step too small"
+    #: why the continuation stopped: "target", "fold", "steps", "step too small"
     stop: str = ""
 
 
@@ -67,6 +67,7 @@ def follow(
     steps: int = 200,
     tol: float = 1e-10,
     max_iter: int = 12,
+    stop_at_fold: bool = False,
 ) -> Branch:
     """Follow the branch through ``start`` and ``second`` (both (μ, x) solutions).
 
@@ -81,6 +82,7 @@ def follow(
             (the Euclidean norm of (x, μ)).
         steps: most continuation steps.
         tol: Newton tolerance on the update of z.
+        stop_at_fold: stop at the first fold (``stop = "fold"``).
 
     Returns:
         A :class:`Branch` from ``second`` on, with the folds passed.
@@ -115,6 +117,9 @@ def follow(
             points = [np.append(x, m) for x, m in zip(branch.x[-3:], branch.mu[-3:],
                                                        strict=True)]
             branch.folds.append(_fold(f, jac, points, branch.s[-3:], tol, max_iter))
+            if stop_at_fold:
+                branch.stop = "fold"
+                return branch
         if target is not None and _passed(branch.mu, target):
             branch.stop = "target"
             return branch

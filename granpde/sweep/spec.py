@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -79,7 +79,8 @@ class SweepSpec:
     workers: int | None = None
     scheduler: str | None = None
     max_halvings: int = 4
-    arclength: dict | None = None
+    arclength: dict = field(default_factory=lambda: {"enabled": True, "steps": 200,
+                                                     "step": 0.05})
     text: str = ""
     base_text: str = ""
 
@@ -299,14 +300,16 @@ def _run_options(data: dict) -> tuple:
     return executor, workers, scheduler, halvings
 
 
-ARCLENGTH_KEYS = {"parameter", "steps", "step"}
+ARCLENGTH_KEYS = {"enabled", "steps", "step"}
 
 
-def _arclength(data: dict) -> dict | None:
-    """``[arclength]``: follow folds in ``parameter`` (default the chain key)."""
-    if "arclength" not in data:
-        return None
-    table = io.check_keys("arclength", data["arclength"], ARCLENGTH_KEYS)
+def _arclength(data: dict) -> dict:
+    """``[arclength]``: how folds are followed in the chain key (on by default)."""
+    table = io.check_keys("arclength", data.get("arclength", {}), ARCLENGTH_KEYS)
+    enabled = table.get("enabled", True)
+    if not isinstance(enabled, bool):
+        msg = f"[arclength] enabled must be true or false, got {enabled!r}"
+        raise io.SceneError(msg)
     steps = table.get("steps", 200)
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
         msg = f"[arclength] steps must be an integer >= 1, got {steps!r}"
@@ -315,7 +318,7 @@ def _arclength(data: dict) -> dict | None:
     if not isinstance(step, int | float) or isinstance(step, bool) or not 0 < step <= 1:
         msg = f"[arclength] step must be a number in (0, 1], got {step!r}"
         raise io.SceneError(msg)
-    return {"parameter": table.get("parameter"), "steps": steps, "step": float(step)}
+    return {"enabled": enabled, "steps": steps, "step": float(step)}
 
 
 def _check_points(spec: SweepSpec) -> None:

@@ -151,10 +151,10 @@ def _finite(value):
 
 
 class Writer:
-    """Appends records to a fresh log of its own (one per process and run)."""
+    """Appends the records of one run of one chain to a fresh log of its own."""
 
-    def __init__(self, path: str | os.PathLike):
-        name = f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:8]}.log"
+    def __init__(self, path: str | os.PathLike, chain: int):
+        name = f"{_prefix(chain)}{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:8]}.log"
         self.path = Path(path) / RECORDS / name
         self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_APPEND,
                            0o644)
@@ -169,6 +169,16 @@ class Writer:
         if self._fd >= 0:
             os.close(self._fd)
             self._fd = -1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _prefix(chain: int) -> str:
+    return f"chain-{chain:06d}-"
 
 
 def read_log(file: Path) -> Iterator[Record]:
@@ -200,12 +210,13 @@ def read_log(file: Path) -> Iterator[Record]:
         pos = end
 
 
-def records(path: str | os.PathLike) -> dict[int, Record]:
-    """All records of a store by flat index (the first of duplicates)."""
+def records(path: str | os.PathLike, chain: int | None = None) -> dict[int, Record]:
+    """The records of a store (or of one chain) by flat index (the first of duplicates)."""
     data = manifest(path)
     size = math.prod(data["shape"])
     out: dict[int, Record] = {}
-    for file in sorted((Path(path) / RECORDS).glob("*.log")):
+    pattern = "*.log" if chain is None else f"{_prefix(chain)}*.log"
+    for file in sorted((Path(path) / RECORDS).glob(pattern)):
         for rec in read_log(file):
             if not (0 <= rec.index < size) or rec.status not in STATUSES:
                 msg = (f"store is corrupted: {file.name} holds a record for point "
@@ -215,6 +226,33 @@ def records(path: str | os.PathLike) -> dict[int, Record]:
     return out
 
 
-def done(path: str | os.PathLike) -> set[int]:
-    """Flat indices of the recorded points."""
-    return set(records(path))
+class Tail:
+    """Follows the logs of a store as they grow: the status of each new record."""
+
+    def __init__(self, path: str | os.PathLike):
+        self.folder = Path(path) / RECORDS
+        self.offsets: dict[Path, int] = {}
+        self.seen: set[int] = set()
+
+    def new(self) -> list[tuple[int, str]]:
+        """(index, status) of the points recorded since the last call (first records only)."""
+        out = []
+        for file in sorted(self.folder.glob("*.log")):
+            start = self.offsets.get(file, 0)
+            with file.open("rb") as fh:
+                fh.seek(start)
+                data = fh.read()
+            pos = 0
+            while len(data) - pos >= _FRAME.size:
+                magic, size, _ = _FRAME.unpack_from(data, pos)
+                end = pos + _FRAME.size + size
+                if magic != MAGIC or end > len(data):
+                    break  # a record still being written (or corruption, reported on open)
+                (n,) = struct.unpack_from("<I", data, pos + _FRAME.size)
+                head = json.loads(data[pos + _FRAME.size + 4:pos + _FRAME.size + 4 + n])
+                if head["i"] not in self.seen:
+                    self.seen.add(head["i"])
+                    out.append((head["i"], head["s"]))
+                pos = end
+            self.offsets[file] = start + pos
+        return out

@@ -1,0 +1,62 @@
+"""Small sweeps for the tests: a 16-cell KTGF cell, fill x wall speed."""
+
+from __future__ import annotations
+
+import numpy as np
+
+BASE = """
+[base.scene]
+kind = "couette"
+
+[base.geometry]
+r_inner = 0.05
+r_outer = 0.07
+
+[base.drive]
+wall_speed = 1.0
+
+[base.material]
+diameter = 1e-3
+density = 2500.0
+
+[base.confinement]
+fill = 0.5
+
+[base.model]
+family = "ktgf"
+
+[base.numerics]
+cells = 16
+"""
+
+AXES = """
+[[axis]]
+key = "confinement.fill"
+values = [0.4, 0.55]
+
+[[axis]]
+key = "drive.wall_speed"
+range = [0.5, 4.0, 4]
+spacing = "log"
+"""
+
+SWEEP = BASE + AXES
+
+
+def write(folder, text: str = SWEEP, name: str = "sweep.toml"):
+    path = folder / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def assert_same_results(a, b) -> None:
+    """Two stores hold the same results, bit for bit (all but the solve times)."""
+    a, b = a.drop_vars("seconds", errors="ignore"), b.drop_vars("seconds", errors="ignore")
+    assert sorted(a.data_vars) == sorted(b.data_vars)
+    for name in a.data_vars:
+        x, y = a[name].values, b[name].values
+        if x.dtype.kind == "f":
+            assert np.array_equal(x, y, equal_nan=True), name
+        else:
+            assert (x == y).all(), name
+    assert a.coords.equals(b.coords)

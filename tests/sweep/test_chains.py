@@ -1,0 +1,112 @@
+"""Continuation chains: warm starts as solve_couette makes them, bisected steps, the fold
+of the pressure-confined KTGF cell, and resumed chains that continue bit for bit."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from granpde import models
+from granpde.analysis import solve_couette
+from granpde.scenes.couette import Couette
+from granpde.sweep import spec as sweep_spec
+from granpde.sweep import store
+from granpde.sweep.chains import PointSolver, chains, warm_start
+from granpde.sweep.run import sweep
+
+from ._common import BASE, SWEEP, assert_same_results
+
+
+def _cell(**changes):
+    base = Couette(models.ktgf(), 0.05, 0.07, 1.0, 1e-3, 2500.0, fill=0.5, cells=32)
+    return base.with_(**changes)
+
+
+def test_warm_start_is_the_rescaling_of_solve_couette():
+    first = solve_couette(_cell())
+    nxt = _cell(wall_speed=1.7)
+    own = solve_couette(nxt, initial=first)
+    ours = solve_couette(nxt, initial=warm_start(first.scene, first.result.data, nxt))
+    for a, b in zip(own.result.data, ours.result.data, strict=True):
+        assert np.array_equal(a, b)
+    assert own.result.iterations == ours.result.iterations
+
+
+def test_chains_run_along_the_chosen_axis():
+    spec = sweep_spec.parse(SWEEP)
+    assert chains(spec) == [[0, 1, 2, 3], [4, 5, 6, 7]]
+    spec = sweep_spec.parse('chain = "confinement.fill"\n' + SWEEP)
+    assert chains(spec) == [[0, 4], [1, 5], [2, 6], [3, 7]]
+
+
+def test_fast_scene_path_builds_the_scene_of_the_file():
+    spec = sweep_spec.parse(SWEEP.replace("cells = 16", "cells = 16\ntol = 1e-9"))
+    solver = PointSolver(spec)
+    assert solver.fast
+    from granpde import io
+    for flat in range(spec.size):
+        assert solver.scene(solver.point(flat)) == io.couette_from_dict(
+            spec.scene_dict(np.unravel_index(flat, spec.shape)))
+
+
+def _chain_sweep(tmp_path, key, values, conf="fill = 0.6", cells=32):
+    text = BASE.replace("fill = 0.5", conf).replace("cells = 16", f"cells = {cells}")
+    text += f'[[axis]]\nkey = "{key}"\nvalues = {values!r}\n'
+    return sweep(sweep_spec.parse(text), tmp_path / "s", executor="serial", progress=False)
+
+
+def test_a_failed_step_is_bisected(tmp_path):
+    ds = _chain_sweep(tmp_path, "confinement.fill", [0.6, 0.2])
+    assert list(ds.status.values) == ["solved", "solved"]
+    assert ds.reason.values[1].startswith("warm, ")
+    assert "bisections" in ds.reason.values[1]
+    cold = solve_couette(_cell(fill=0.2))
+    # the same steady state, to the solver tolerance (1e-8 on the scaled residual)
+    assert ds.shear_stress_inner.values[1] == pytest.approx(cold.shear_stress_inner, rel=1e-6)
+
+
+def _pressure_minimum_of_the_fill_family(speed=1.0):
+    """min over fill of the pressure of the closed cell: for a scale-free kinetic model
+    (p ~ V^2 at a given fill) the pressure-confined cell at p folds at V = speed sqrt(p/min)."""
+    sol = solve_couette(_cell(fill=0.2, wall_speed=speed))
+    fills = np.linspace(0.2, 0.04, 81)
+    p = []
+    for f in fills:
+        sol = solve_couette(_cell(fill=float(f), wall_speed=speed), initial=sol)
+        p.append(sol.pressure[-1])
+    k = int(np.argmin(p))
+    a, b, c = np.polyfit(fills[k - 2:k + 3], p[k - 2:k + 3], 2)
+    return c - b * b / (4 * a)
+
+
+def test_the_pressure_confined_cell_folds_where_the_closed_cell_has_its_least_pressure(
+        tmp_path):
+    """Two formulations of one family: the fold that arclength continuation finds in the
+    wall speed of the cell held at 10 Pa, and the least pressure of the closed cells."""
+    ds = _chain_sweep(tmp_path, "drive.wall_speed", [1.0, 1.1, 1.2, 1.3, 1.5],
+                      conf="pressure = 10.0")
+    assert list(ds.status.values) == ["solved"] * 3 + ["failed"] * 2
+    assert "folds back at drive.wall_speed = 1.26" in ds.reason.values[3]
+    assert ds.reason.values[4] == ds.reason.values[3]  # reported past the fold too
+    fold = ds.fold.values[3]
+    assert fold == pytest.approx(math.sqrt(10.0 / _pressure_minimum_of_the_fill_family()),
+                                 rel=1e-5)
+    assert np.isnan(ds.fold.values[:3]).all()
+
+
+def test_an_interrupted_chain_resumes_bit_for_bit(tmp_path):
+    spec = sweep_spec.parse(SWEEP)
+    reference = sweep(spec, tmp_path / "ref", executor="serial", progress=False)
+    path = store.create(tmp_path / "cut", spec)
+    solver = PointSolver(spec)
+    for n, chain in enumerate(chains(spec)):  # a run killed after part of each chain
+        with store.Writer(path, n) as w:
+            for k, rec in enumerate(solver.records(chain, {})):
+                if k == n + 1:
+                    break
+                w.append(rec)
+    assert len(store.records(path)) == 3
+    resumed = sweep(spec, path, resume=True, executor="serial", progress=False)
+    assert_same_results(reference, resumed)
