@@ -114,7 +114,12 @@ def check_same_sweep(path: str | os.PathLike, spec: SweepSpec) -> dict:
 
 @dataclass
 class Record:
-    """One point's outcome: flat index, status, reason, scalars and profiles."""
+    """One point's outcome: flat index, status, reason, scalars and profiles.
+
+    Encoded as a small JSON header (index, status, reason, the names of the scalars and
+    profiles) followed by the scalars and the profiles as little-endian float64 (bools and
+    counts as floats, a missing value as NaN): bit for bit, and no float goes through text.
+    """
 
     index: int
     status: str
@@ -123,31 +128,40 @@ class Record:
     profiles: dict | None = None
 
     def encode(self) -> bytes:
-        profiles = {k: np.ascontiguousarray(v, dtype="<f8") for k, v in
-                    (self.profiles or {}).items()}
-        head = json.dumps({"i": self.index, "s": self.status, "why": self.reason,
-                           "x": {k: _finite(v) for k, v in (self.scalars or {}).items()},
-                           "p": [[k, v.size] for k, v in profiles.items()]},
-                          separators=(",", ":")).encode()
-        payload = b"".join([struct.pack("<I", len(head)), head,
-                            *(v.tobytes() for v in profiles.values())])
+        scalars = self.scalars or {}
+        profiles = [np.ascontiguousarray(v, dtype="<f8") for v in (self.profiles or {}).values()]
+        schema = (tuple(scalars), tuple(self.profiles or ()), tuple(v.size for v in profiles))
+        if schema not in _SCHEMAS:
+            _SCHEMAS[schema] = json.dumps(
+                {"x": schema[0], "p": [list(kv) for kv in zip(schema[1], schema[2],
+                                                              strict=True)]},
+                separators=(",", ":")).encode()[1:]
+        head = b'{"i":%d,"s":%s,"why":%s,' % (self.index, json.dumps(self.status).encode(),
+                                              json.dumps(self.reason).encode())
+        head += _SCHEMAS[schema]
+        values = np.array([np.nan if v is None else v for v in scalars.values()], dtype="<f8")
+        payload = b"".join([struct.pack("<I", len(head)), head, values.tobytes(),
+                            *(v.tobytes() for v in profiles)])
         return _FRAME.pack(MAGIC, len(payload), zlib.crc32(payload)) + payload
 
     @classmethod
     def decode(cls, payload: bytes) -> Record:
         (n,) = struct.unpack_from("<I", payload)
         head = json.loads(payload[4:4 + n])
-        offset, profiles = 4 + n, {}
+        offset = 4 + n
+        values = np.frombuffer(payload, "<f8", len(head["x"]), offset)
+        offset += 8 * len(head["x"])
+        scalars = {k: (None if np.isnan(v) else float(v))
+                   for k, v in zip(head["x"], values, strict=True)}
+        profiles = {}
         for key, size in head["p"]:
             profiles[key] = np.frombuffer(payload, "<f8", size, offset)
             offset += 8 * size
-        return cls(head["i"], head["s"], head["why"], head["x"], profiles)
+        return cls(head["i"], head["s"], head["why"], scalars, profiles)
 
 
-def _finite(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+#: encoded schemas (scalar names, profile names and sizes) of the records written here
+_SCHEMAS: dict[tuple, bytes] = {}
 
 
 class Writer:
