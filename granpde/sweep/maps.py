@@ -20,6 +20,8 @@ import numpy as np
 from ..analysis import regimes
 
 SPEED = "drive.wall_speed"
+_TITLES = {"quasi_static": "quasi-static", "dense_liquid": "dense-liquid",
+           "gas_like": "gas-like"}
 _MARKS = {"failed": ("x", "tab:red"), "refused": ("o", "tab:orange"),
           "pending": (".", "0.5")}
 
@@ -144,11 +146,13 @@ def regime_map(store_path: str | os.PathLike, *, x=None, y=None, out=None, selec
     fields = regime_fields(ds, x, y, select, thresholds)
     y, x = fields.status.dims
     xv, yv = fields[x].values, fields[y].values
-    panels = [(name, name.replace("_", " ") + " fraction", "viridis", (0.0, 1.0))
+    panels = [(name, f"{_TITLES[name]} fraction", "viridis", (0.0, 1.0))
               for name in regimes.REGIMES]
-    panels.append(("band_width", "shear band width [d]", "magma", None))
-    if np.any(np.isfinite(fields.stress_exponent.values)):
-        panels.append(("stress_exponent", "stress exponent n (τ ~ V^n)", "coolwarm", (-2.5, 2.5)))
+    panels.append(("band_width", "shear band width ℓ(u/V) [d]", "magma", None))
+    n = fields.stress_exponent.values
+    if np.any(np.isfinite(n)):
+        panels.append(("stress_exponent", "stress exponent n (τ ~ V^n)", "cividis",
+                       (min(-0.5, np.nanmin(n)), max(2.0, np.nanmax(n)))))
     fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.6),
                              constrained_layout=True, squeeze=False)
     xe, ye = _edges(xv, _is_log(xv)), _edges(yv, _is_log(yv))
@@ -158,7 +162,12 @@ def regime_map(store_path: str | os.PathLike, *, x=None, y=None, out=None, selec
         mesh = ax.pcolormesh(xe, ye, values, cmap=cmap, shading="flat",
                              vmin=None if limits is None else limits[0],
                              vmax=None if limits is None else limits[1])
-        fig.colorbar(mesh, ax=ax, shrink=0.85)
+        if np.any(np.isfinite(fields[name].values)):
+            fig.colorbar(mesh, ax=ax, shrink=0.85)
+        else:
+            ax.text(0.5, 0.5, "no value at any\nsolved point", transform=ax.transAxes,
+                    ha="center", va="center", fontsize=9,
+                    bbox={"facecolor": "white", "edgecolor": "0.6"})
         solved_nan = (status == "solved") & ~np.isfinite(fields[name].values)
         for i, j in zip(*np.nonzero(solved_nan), strict=True):
             ax.fill_between([xe[j], xe[j + 1]], ye[i], ye[i + 1], facecolor="none",

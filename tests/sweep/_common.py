@@ -4,30 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-BASE = """
-[base.scene]
-kind = "couette"
+from granpde.bench.sweeps import SCENE
 
-[base.geometry]
-r_inner = 0.05
-r_outer = 0.07
-
-[base.drive]
-wall_speed = 1.0
-
-[base.material]
-diameter = 1e-3
-density = 2500.0
-
-[base.confinement]
-fill = 0.5
-
-[base.model]
-family = "ktgf"
-
-[base.numerics]
-cells = 16
-"""
+BASE = SCENE.format(cells=16)  # the benchmark's KTGF cell, on 16 cells
 
 AXES = """
 [[axis]]

@@ -67,12 +67,17 @@ def test_dataset_labels_every_axis_and_variable(made):
     assert ds.attrs["failed_points"] == 1
 
 
-def test_torn_last_record_is_dropped(made):
-    _, path = made
+def _two_records(path):
+    """A log of two records; its path."""
     with store.Writer(path, 0) as w:
         w.append(_record(0))
         w.append(_record(1))
-        log = w.path
+    return w.path
+
+
+def test_torn_last_record_is_dropped(made):
+    _, path = made
+    log = _two_records(path)
     data = log.read_bytes()
     log.write_bytes(data[:-100])  # a write cut short by a kill
     assert set(store.records(path)) == {0}
@@ -80,10 +85,7 @@ def test_torn_last_record_is_dropped(made):
 
 def test_bad_record_before_the_end_is_corruption(made):
     _, path = made
-    with store.Writer(path, 0) as w:
-        w.append(_record(0))
-        w.append(_record(1))
-        log = w.path
+    log = _two_records(path)
     data = bytearray(log.read_bytes())
     data[40] ^= 0xFF
     log.write_bytes(bytes(data))
