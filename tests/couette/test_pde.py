@@ -11,10 +11,16 @@ from pde import MemoryStorage
 from pde.solvers import registered_solvers
 
 from granpde.pdes.couette import FIELDS, CouettePDE
-from granpde.pdes.couette_kernel import FACE_ROWS, structure
+from granpde.pdes.couette_kernel import FACE_ROWS
 from granpde.solvers import NewtonImplicitSolver
 
 from . import SCENES, area_weights, inventory, scene
+
+
+def _structure(s):
+    """What distinguishes the scenes' equations (besides numbers)."""
+    return (s.model.family, s.inner.slip, s.inner.temperature, s.outer.slip,
+            s.outer.temperature, s.fill is None, s.centrifugal)
 
 
 def _covered(scenes):
@@ -26,7 +32,7 @@ def _covered(scenes):
         {w.temperature for w in walls},
         {s.fill is None for s in scenes},
         {s.centrifugal for s in scenes},
-        len({structure(s) for s in scenes}),
+        len({_structure(s) for s in scenes}),
     )
 
 
@@ -169,7 +175,7 @@ JJ_SCENES = [k for k, v in SCENES.items() if v.inner.slips or v.outer.slips]
 @pytest.mark.parametrize("name", JJ_SCENES)
 def test_jj_wall_stress_obeys_the_slip_law(name):
     """At a Johnson-Jackson wall the kernel's wall stress is k_jj times the slip velocity,
-    k_jj = pi sqrt(3) phi' rho nu g0 sqrt(T) / (6 nu_max) (physics.md §7), with the slip
+    k_jj = pi sqrt(3) phi' rho nu g0 sqrt(T) / (6 nu_max) (docs/physics/couette.rst), with the slip
     extrapolated from the wall cell: tau = k_jj (s - h/2 rate)."""
     pde, _ = _case(name)
     s, m = pde.scene, pde.scene.model
