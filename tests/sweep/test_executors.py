@@ -7,6 +7,7 @@ The subprocess checks run on conftest's background worker from collection on.
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import signal
 import subprocess
@@ -41,13 +42,30 @@ from granpde.cli import main
 sys.exit(main(sys.argv[2:]))
 """
 DASK = """
-import sys
-from distributed import LocalCluster
+import json, sys
+from distributed import Client, LocalCluster
 from granpde.cli import main
+from granpde.sweep import spec, chains
+
+def compiled():
+    # loads from and compiles into numba's disk cache of granpde's cached functions
+    from numba.core.registry import CPUDispatcher
+    hits = misses = 0
+    for name, mod in list(sys.modules.items()):
+        for obj in vars(mod).values() if name.startswith("granpde.") else ():
+            if isinstance(obj, CPUDispatcher) and type(obj._cache).__name__ != "NullCache":
+                hits += sum(obj.stats.cache_hits.values())
+                misses += sum(obj.stats.cache_misses.values())
+    return hits, misses
+
+solver = chains.PointSolver(spec.load(sys.argv[1]))  # fills the disk cache, if empty
+list(solver.records(chains.chains(solver.spec)[0][:2], {}))
 with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                   dashboard_address=None) as cluster:
     code = main(["sweep", sys.argv[1], "--out", sys.argv[2], "--scheduler",
                  cluster.scheduler_address, "--no-progress"])
+    with Client(cluster) as client:
+        print(json.dumps(list(client.run(compiled).values())))
 sys.exit(code)
 """
 _JOBS: dict = {}
@@ -171,6 +189,11 @@ def test_dask_cluster_gives_the_results_of_the_local_run(tmp_path):
     assert_same_results(reference, open_store(path))
     logs = list((path / store.RECORDS).glob("*.log"))
     assert len({log.name.split("-")[-2] for log in logs}) == 2  # both workers ran chains
+    per_worker = json.loads(run.stdout.strip().splitlines()[-1])
+    assert len(per_worker) == 2
+    for hits, misses in per_worker:  # the kernels come from numba's disk cache: no compiling
+        assert hits > 0
+        assert misses == 0
 
 
 def test_gallery_sweep_runs_and_maps(tmp_path):
