@@ -11,11 +11,12 @@ cell with a fill × wall-speed product (chains along the wall speed):
 * **10^4 solves** (100 × 100 points, 256 cells) with the local executor on 2 worker
   processes, end to end (worker start and kernel compilation included) and from the
   first record on;
-* **scaling** of the local executor from 1 to 2 workers (throughput from the first
-  record on, so compilation in each new worker is left out);
+* **scaling** of the local executor from 1 to 2 workers on the 10^4 solves (time per
+  point while the store went from 25 % to 95 % of them: worker start-up and the last
+  chains left out);
 * **Dask**: a LocalCluster of 2 worker processes against the local executor on solves
-  of ≥ 50 ms (4096 cells, chains along the fill), each timed from its first record on;
-  the cluster does a warm-up sweep first.
+  of ≥ 50 ms (4096 cells, chains along the fill), each timed from its first record on,
+  alternated twice (the faster of each); the cluster does a warm-up sweep first.
 
 Each run writes a fresh store; times come from the driver's look at the store
 (every :data:`~granpde.sweep.executors.POLL` s).
@@ -93,12 +94,13 @@ def bare(sweep_spec, *, loop: bool = False) -> float:
 
 
 class _Clock:
-    """A driver's watch that notes when the store first and last grew."""
+    """A driver's watch that notes when the store grew, and by how much."""
 
     def __init__(self, path):
         from ..sweep.store import Tail
 
-        self.tail, self.first, self.last, self.count = Tail(path), None, None, 0
+        self.tail, self.samples, self.count = Tail(path), [], 0
+        self.first = self.last = None
 
     def __call__(self):
         new = len(self.tail.new())
@@ -106,6 +108,16 @@ class _Clock:
             now = time.perf_counter()
             self.first = self.first or now
             self.last, self.count = now, self.count + new
+            self.samples.append((now, self.count))
+
+    def steady(self, low: float = 0.25, high: float = 0.95) -> float:
+        """Seconds per point while the count went from ``low`` to ``high`` of the total
+        (worker start-up and the last chains left out)."""
+        t = [s[0] for s in self.samples]
+        n = [s[1] for s in self.samples]
+        i = next(k for k, v in enumerate(n) if v >= low * self.count)
+        j = next(k for k, v in enumerate(n) if v >= high * self.count)
+        return (t[j] - t[i]) / max(n[j] - n[i], 1)
 
 
 def timed(sweep_spec, folder: Path, kind: str, workers: int = 2, address=None,
@@ -130,7 +142,8 @@ def timed(sweep_spec, folder: Path, kind: str, workers: int = 2, address=None,
     shutil.rmtree(path)
     n = clock.count
     return {"points": n, "wall": end - start, "cpu": cpu, "from_first": clock.last - clock.first,
-            "per_point_from_first": (clock.last - clock.first) / max(n - 1, 1)}
+            "per_point_from_first": (clock.last - clock.first) / max(n - 1, 1),
+            "per_point_steady": clock.steady() if kind != "serial" else None}
 
 
 def overhead(repeats: int = 5, fills: int = 10, speeds: int = 100, folder=None) -> dict:
@@ -176,9 +189,8 @@ def run(quick: bool = False, out=None, log=print) -> dict:
         big = product(20, 100) if quick else product(100, 100)
         log(f"[sweeps] {big.size} solves, local executor, 2 workers")
         report["local_2"] = timed(big, folder, "local", 2)
-        mid = product(10, 100) if quick else product(20, 100)
         log("[sweeps] scaling 1 -> 2 workers")
-        report["scaling"] = {n: timed(mid, folder, "local", n) for n in (1, 2)}
+        report["scaling"] = {1: timed(big, folder, "local", 1), 2: report["local_2"]}
         report["dask"] = _dask(folder, quick, log)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
@@ -198,11 +210,15 @@ def _dask(folder, quick, log) -> dict:
     heavy = product(4, 6 if quick else 13, cells=4096, chain="confinement.fill")
     log(f"[sweeps] Dask LocalCluster against the local executor, {heavy.size} solves "
         "of 4096 cells")
-    out = {"local": timed(heavy, folder, "local", 2)}
+    rows = {"local": [], "dask": []}
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster, Client(cluster):
         timed(product(2, 2, cells=4096), folder, "dask", address=cluster.scheduler_address)
-        out["dask"] = timed(heavy, folder, "dask", address=cluster.scheduler_address)
+        for _ in range(2):  # alternated: the load of a shared machine drifts
+            rows["local"].append(timed(heavy, folder, "local", 2))
+            rows["dask"].append(timed(heavy, folder, "dask", address=cluster.scheduler_address))
+    out = {k: min(v, key=lambda r: r["from_first"]) for k, v in rows.items()}
+    out["runs"] = rows
     out["overhead"] = out["dask"]["from_first"] / out["local"]["from_first"] - 1.0
     return out
 
@@ -211,7 +227,7 @@ def markdown(report: dict) -> str:
     from . import machine
 
     o, big, sc, d = (report[k] for k in ("overhead", "local_2", "scaling", "dask"))
-    one, two = sc[1]["per_point_from_first"], sc[2]["per_point_from_first"]
+    one, two = sc[1]["per_point_steady"], sc[2]["per_point_steady"]
     lines = [
         "# Sweep benchmark", "", f"Machine: {machine.describe(report['machine'])}.", "",
         "| measure | value |", "|---|---|",
@@ -227,12 +243,13 @@ def markdown(report: dict) -> str:
         f"{big['wall']:.1f} s |",
         f"| the same from the first record on | {big['from_first']:.1f} s "
         f"({1e3 * big['per_point_from_first']:.3f} ms per point) |",
-        f"| scaling 1 -> 2 workers ({sc[1]['points']} solves, from the first record) | "
+        f"| scaling 1 -> 2 workers ({sc[1]['points']} solves, 25-95 % of the points) | "
         f"{one / two:.2f}x ({1e3 * one:.3f} -> {1e3 * two:.3f} ms per point) |",
     ]
     if "skipped" not in d:
         lines.append(f"| Dask LocalCluster (2 workers) against local, {d['local']['points']} "
-                     f"solves of {1e3 * 2 * d['local']['per_point_from_first']:.0f} ms | "
+                     f"solves of {1e3 * 2 * d['local']['per_point_from_first']:.0f} ms, "
+                     f"faster of two alternated runs from the first record | "
                      f"{100 * d['overhead']:+.1f} % ({d['local']['from_first']:.2f} s -> "
                      f"{d['dask']['from_first']:.2f} s) |")
     return "\n".join(lines) + "\n"
