@@ -9,8 +9,8 @@ of 256 cells, 15 scalars, a status) one at a time, as a sweep writes them, in th
 * ``netcdf``: one NetCDF-4 (HDF5) file kept open, flushed after every point.
 
 It reports the CPU and wall time per point, then SIGKILLs a writer N times at spread-out
-moments and tries to read what it left. Zarr and h5netcdf are not dependencies of granpde:
-a layout whose library is missing is skipped.
+moments (0.3 s to 1.5 s after it created its file) and tries to read what it left. Zarr
+and h5netcdf are not dependencies of granpde: a layout whose library is missing is skipped.
 """
 
 from __future__ import annotations
@@ -107,6 +107,7 @@ def measure(points: int = 300, kills: int = 5, log=print) -> dict:
                 out[kind] = {"skipped": "library not installed"}
                 continue
             path = str(base / kind)
+            write(kind, str(base / f"{kind}-warm-up"), 2)  # imports out of the timing
             start, cpu = time.perf_counter(), time.process_time()
             write(kind, path, points)
             row = {"wall_ms": 1e3 * (time.perf_counter() - start) / points,
@@ -114,19 +115,23 @@ def measure(points: int = 300, kills: int = 5, log=print) -> dict:
                    "kills": kills, "errors": []}
             for k in range(kills):
                 target = str(base / f"{kind}-killed-{k}")
-                proc = subprocess.Popen([sys.executable, "-m", __name__, "--write", kind,
-                                         target])
-                time.sleep(2.0 + 0.37 * k)
+                proc = subprocess.Popen([sys.executable, "-m", "granpde.bench.store_formats",
+                                         "--write", kind, target])
+                end = time.monotonic() + 60
+                while not os.path.exists(target) and time.monotonic() < end:
+                    time.sleep(0.01)  # past the interpreter's start and the imports
+                time.sleep(0.3 + 0.29 * k)
                 proc.send_signal(signal.SIGKILL)
                 proc.wait()
                 try:
-                    read(kind, target)
+                    row.setdefault("committed", []).append(read(kind, target))
                 except Exception as err:  # what a reader meets is the measurement
                     row["unreadable"] += 1
                     row["errors"].append(f"{type(err).__name__}: {str(err)[:120]}")
             out[kind] = row
             log(f"{kind}: {row['cpu_ms']:.3f} ms CPU ({row['wall_ms']:.3f} ms wall) per point; "
-                f"unreadable after {row['unreadable']} of {kills} kills")
+                f"unreadable after {row['unreadable']} of {kills} kills"
+                + (f" ({row['errors'][0]})" if row["errors"] else ""))
     finally:
         shutil.rmtree(base, ignore_errors=True)
     return out

@@ -40,10 +40,13 @@ def run_chain(spec: SweepSpec, out: str, chain: int) -> int:
     solver = getattr(_LOCAL, "solver", None)
     if solver is None or (solver.spec is not spec and solver.spec != spec):
         solver = _LOCAL.solver = PointSolver(spec)
+    from threadpoolctl import threadpool_limits
+
     points = chains(spec)[chain]
     done = store.records(out, chain)
     count = 0
-    with store.Writer(out, chain) as writer:
+    # one BLAS thread per worker: the workers already fill the cores
+    with store.Writer(out, chain) as writer, threadpool_limits(1, user_api="blas"):
         for rec in solver.records(points, done):
             if _PARENT and os.getppid() != _PARENT[0]:
                 os._exit(1)  # the driver is gone (killed): stop, as its other workers do

@@ -125,6 +125,24 @@ def _local_kill(folder):
     return settled, _count(path), pids
 
 
+def _lost_worker(folder):
+    """A local worker killed mid-run: the driver starts a new one for the unfinished chains."""
+    sweep_file = write(folder, LONG)
+    path = folder / "lost.sweep"
+    proc = subprocess.Popen([sys.executable, "-c", TRACED, str(folder / "t.txt"), "sweep",
+                             str(sweep_file), "--out", str(path), "--workers", "1",
+                             "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    end = time.monotonic() + 120
+    while _count(path) < 5 and time.monotonic() < end and proc.poll() is None:
+        time.sleep(0.005)
+    log = next((path / store.RECORDS).glob("*.log"))
+    victim = int(log.name.split("-")[-2])
+    os.kill(victim, signal.SIGKILL)
+    out, err = proc.communicate(timeout=240)
+    return proc.returncode, out, err, sweep_file, path, victim
+
+
 def _dask(folder):
     """The small sweep on a LocalCluster of two worker processes, given by its address."""
     sweep_file, path = write(folder, SWEEP), folder / "dask.sweep"
@@ -144,6 +162,7 @@ def start_background(submit):
     _JOBS["serial_kill"] = submit("serial_kill", _serial_kill)
     _JOBS["local_kill"] = submit("local_kill", _local_kill)
     _JOBS["gallery"] = submit("gallery", _gallery)
+    _JOBS["lost_worker"] = submit("lost_worker", _lost_worker)
     if importlib.util.find_spec("distributed") is not None:
         _JOBS["dask"] = submit("dask", _dask)
 
@@ -153,7 +172,7 @@ def _job(name, tmp_path):
         folder = tmp_path / name
         folder.mkdir()
         return {"serial_kill": _serial_kill, "local_kill": _local_kill,
-                "gallery": _gallery, "dask": _dask}[name](folder)
+                "gallery": _gallery, "dask": _dask, "lost_worker": _lost_worker}[name](folder)
     return _JOBS[name].result()
 
 
@@ -179,6 +198,19 @@ def test_killing_the_local_driver_stops_its_workers(tmp_path):
     for pid in pids:
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
+
+
+def test_a_lost_local_worker_is_replaced_and_the_results_are_identical(tmp_path):
+    code, out, err, sweep_file, path, victim = _job("lost_worker", tmp_path)
+    assert code == 0, err[-2000:]
+    assert "400 solved, 0 failed, 0 refused" in out
+    ran = open_store(path)
+    writers = {log.name.split("-")[-2] for log in (path / store.RECORDS).glob("*.log")}
+    assert str(victim) in writers
+    assert len(writers) >= 2  # a new worker took over the unfinished chains
+    reference = sweep(sweep_file, tmp_path / "reference.sweep", executor="serial",
+                      progress=False)
+    assert_same_results(reference, ran)
 
 
 def test_dask_cluster_gives_the_results_of_the_local_run(tmp_path):
