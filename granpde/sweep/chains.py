@@ -5,7 +5,8 @@ from the previous solution rescaled to its wall speed (u ~ V, T ~ V^2, as
 :func:`~granpde.analysis.couette.solve_couette` rescales a previous solution);
 a step that fails is retried through up to ``max_halvings`` bisections of the
 step; a step that still fails after two solved points is followed by
-pseudo-arclength continuation (:mod:`.arclength`), which either reaches the
+pseudo-arclength continuation (:mod:`.arclength`; up to :data:`ARCLENGTH_CELLS` cells),
+which either reaches the
 point (the step only needed a better predictor) or finds that the branch folds
 back first: the point fails with the fold's position in its reason and in
 ``fold``, and so does every later point past the fold. Anything else falls
@@ -31,6 +32,9 @@ from .spec import FIELDS, SweepSpec, with_keys
 from .store import Record
 
 FAILURES = (SteadyStateError, MuICouetteError)
+#: most cells for which a failed step is followed by arclength continuation (its corrector
+#: solves the bordered system densely)
+ARCLENGTH_CELLS = 512
 #: the fields of a solution a chain passes on (the rows of its steady solve)
 WARM_FIELDS = ("u_theta", "temperature", "nu")
 _SKIPPED = ("scene",)
@@ -145,7 +149,8 @@ class PointSolver:
             return sol, f"warm, {halvings} bisections" if halvings else "warm", None
         except SteadyStateError as err:
             failure = err
-        if len(history) == 2 and self.spec.arclength["enabled"]:
+        if (len(history) == 2 and self.spec.arclength["enabled"]
+                and scene.cells <= ARCLENGTH_CELLS):
             out = self._arclength(scene, options, assignment, history)
             if out is not None:
                 return out

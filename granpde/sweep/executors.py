@@ -7,9 +7,9 @@ in flight (the chain, run again, skips what its earlier runs recorded). The
 driver follows the store (:class:`~granpde.sweep.store.Tail`) for the progress bar.
 
 * ``serial``: this process (debugging, notebooks, tests);
-* ``local``: one process per core (``spawn``, safe from notebooks). Each
-  worker compiles a kernel on its first scene of each structure; with
-  kernels in numba's disk cache it loads them instead;
+* ``local``: one process per core (``spawn``, safe from notebooks); the
+  workers load granpde's compiled kernels from numba's disk cache (the first
+  process of an installation compiles them once);
 * ``dask``: a ``distributed`` cluster at ``--scheduler ADDRESS`` (or a
   :class:`~distributed.LocalCluster` of ``workers`` processes). The store must
   be on a filesystem the workers share; this is checked before any chain runs.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,8 @@ from granpde.cli import main
 from granpde.sweep import spec as sweep_spec
 
 from ._common import AXES, BASE, SWEEP, write
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_product_of_axes_last_one_fastest():
@@ -101,3 +105,11 @@ def test_missing_sweep_file(tmp_path, capsys):
 def test_parse_raises_scene_error():
     with pytest.raises(io.SceneError, match="range"):
         sweep_spec.parse(SWEEP.replace("[0.5, 4.0, 4]", "[4.0, 4.0, 3]"))
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "gallery" / "sweeps").glob("*.toml")),
+                         ids=lambda p: p.stem)
+def test_gallery_sweep_files_parse(path):
+    spec = sweep_spec.load(path)
+    assert spec.size >= 4
+    assert len(spec.axes) == 2
