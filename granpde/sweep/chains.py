@@ -1,8 +1,9 @@
 """Continuation chains: the points along the chain axis, each warm-started from the last.
 
 A chain is the unit of work of every executor. Along it, each point starts
-from the previous solution rescaled to its wall speed (u ~ V, T ~ V^2, as
-:func:`~granpde.analysis.couette.solve_couette` rescales a previous solution);
+from the previous solution, carried over by
+:func:`~granpde.analysis.couette.solve_couette` (rescaled to the wall speed,
+u ~ V and T ~ V^2, or kept with friction);
 a step that fails is retried through up to ``max_halvings`` bisections of the
 step; a step that still fails after two solved points is followed by
 pseudo-arclength continuation (:mod:`.arclength`; up to :data:`ARCLENGTH_CELLS` cells),
@@ -24,9 +25,9 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from .. import io
-from ..analysis.couette import solve_couette
+from ..analysis.couette import CouetteSolution, solve_couette
 from ..solvers.mu_i_couette import MuICouetteError
-from ..solvers.steady import SteadyStateError
+from ..solvers.steady import SteadyResult, SteadyStateError
 from . import arclength
 from .spec import FIELDS, SweepSpec, with_keys
 from .store import Record
@@ -54,11 +55,12 @@ class _Start:
         self.data = data
 
 
-def warm_start(previous, data: np.ndarray, scene) -> _Start:
-    """``data`` of a solution of ``previous`` rescaled to ``scene``'s wall speed."""
-    u, temp, nu = data
-    ratio = scene.speed_scale / previous.speed_scale
-    return _Start(np.array([u * ratio, temp * ratio**2, nu]))
+def previous_solution(scene, data: np.ndarray) -> CouetteSolution:
+    """A solution of ``scene`` with the fields ``data`` (u, T, nu rows), as a warm start:
+    ``solve_couette`` carries it over to the next scene by its own rule (rescaled to the
+    wall speed, or kept with friction)."""
+    result = SteadyResult(_Start(np.asarray(data)), residual=0.0, iterations=0, seconds=0.0)
+    return CouetteSolution(scene, None, result)
 
 
 class PointSolver:
@@ -170,7 +172,7 @@ class PointSolver:
             target = scene if frac == 1.0 else self.scene(
                 _between(prev_assignment, assignment, self._chain_keys, frac))[0]
             try:
-                sol = solve_couette(target, initial=warm_start(*current, target), **options)
+                sol = solve_couette(target, initial=previous_solution(*current), **options)
             except SteadyStateError:
                 if halvings >= self.spec.max_halvings or not _numeric(
                         [assignment[k] for k in self._chain_keys]):

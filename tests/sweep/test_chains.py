@@ -13,7 +13,7 @@ from granpde.analysis import solve_couette
 from granpde.scenes.couette import Couette
 from granpde.sweep import spec as sweep_spec
 from granpde.sweep import store
-from granpde.sweep.chains import PointSolver, chains, warm_start
+from granpde.sweep.chains import PointSolver, chains, previous_solution
 from granpde.sweep.run import sweep
 
 from ._common import BASE, SWEEP, assert_same_results
@@ -24,11 +24,13 @@ def _cell(**changes):
     return base.with_(**changes)
 
 
-def test_warm_start_is_the_rescaling_of_solve_couette():
-    first = solve_couette(_cell())
-    nxt = _cell(wall_speed=1.7)
+@pytest.mark.parametrize("family", ["ktgf", "ktgf_friction"])
+def test_a_recorded_solution_warm_starts_as_the_solution_itself(family):
+    first = solve_couette(_cell(model=models.build(family)))
+    nxt = first.scene.with_(wall_speed=1.7)
     own = solve_couette(nxt, initial=first)
-    ours = solve_couette(nxt, initial=warm_start(first.scene, first.result.data, nxt))
+    recorded = np.array([first.u_theta, first.temperature, first.nu])  # as the store has it
+    ours = solve_couette(nxt, initial=previous_solution(first.scene, recorded))
     for a, b in zip(own.result.data, ours.result.data, strict=True):
         assert np.array_equal(a, b)
     assert own.result.iterations == ours.result.iterations
