@@ -20,7 +20,7 @@ chain resumed from the store continues bit for bit as it would have.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -86,12 +86,9 @@ class PointSolver:
     def point(self, flat: int) -> dict:
         return self.spec.assignment(np.unravel_index(flat, self.spec.shape))
 
-    def run(self, chain: list[int], done: dict[int, Record], sink: Callable[[Record], None]):
-        """Solve the points of ``chain`` not in ``done``, passing each record to ``sink``."""
-        for rec in self.records(chain, done):
-            sink(rec)
-
     def records(self, chain: list[int], done: dict[int, Record]) -> Iterator[Record]:
+        """The records of the points of ``chain`` not in ``done`` (whose solved records
+        warm-start their successors), in chain order."""
         history: list[tuple[dict, object, np.ndarray]] = []  # (assignment, scene, fields)
         fold = None
         for flat in chain:
@@ -122,6 +119,11 @@ class PointSolver:
             sol, how, fold_at = self._advance(scene, options, assignment, history)
         except FAILURES as err:
             return Record(flat, "failed", str(err)), None
+        except ValueError as err:  # options the scene does not allow (e.g. order 4 with friction)
+            return Record(flat, "refused", str(err)), None
+        except (ArithmeticError, RuntimeError, np.linalg.LinAlgError) as err:
+            # one point's breakdown is data, not the end of a weekend's sweep
+            return Record(flat, "failed", f"{type(err).__name__}: {err}"), None
         if sol is None:
             return self._fold_record(flat, fold_at), None
         out = sol.to_dict()

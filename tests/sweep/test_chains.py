@@ -112,3 +112,11 @@ def test_an_interrupted_chain_resumes_bit_for_bit(tmp_path):
     assert len(store.records(path)) == 3
     resumed = sweep(spec, path, resume=True, executor="serial", progress=False)
     assert_same_results(reference, resumed)
+
+
+def test_an_invalid_point_inside_an_axis_is_refused_and_the_chain_goes_on(tmp_path):
+    ds = _chain_sweep(tmp_path, "confinement.fill", [0.4, 0.7, 0.5], cells=16)
+    assert list(ds.status.values) == ["solved", "refused", "solved"]
+    assert "fill" in ds.reason.values[1]
+    assert ds.reason.values[2] == "warm"  # from the last solved point
+    assert np.isnan(ds.shear_stress_inner.values[1])
