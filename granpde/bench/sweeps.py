@@ -16,7 +16,10 @@ cell with a fill × wall-speed product (chains along the wall speed):
   chains left out);
 * **Dask**: a LocalCluster of 2 worker processes against the local executor on solves
   of ≥ 50 ms (4096 cells, chains along the fill), each timed from its first record on,
-  alternated twice (the faster of each); the cluster does a warm-up sweep first.
+  alternated twice (the faster of each); the cluster does a warm-up sweep first. On a
+  shared machine the wall times move with the load; the share of the workers' time spent
+  inside the solver (the solver's own clock, recorded in the store as ``seconds``) does
+  not, and the ratio of the shares is the executor's overhead.
 
 Each run writes a fresh store; times come from the driver's look at the store
 (every :data:`~granpde.sweep.executors.POLL` s).
@@ -31,6 +34,8 @@ import statistics
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 SCENE = """
 [base.scene]
@@ -125,6 +130,7 @@ def timed(sweep_spec, folder: Path, kind: str, workers: int = 2, address=None,
     """Run ``sweep_spec`` into a fresh store; wall time and the time from the first record."""
     from ..sweep import executors, store
     from ..sweep.chains import chains
+    from ..sweep.dataset import open_store
 
     path = folder / f"{kind}-{workers}-{time.monotonic_ns()}.sweep"
     store.create(path, sweep_spec)
@@ -139,11 +145,14 @@ def timed(sweep_spec, folder: Path, kind: str, workers: int = 2, address=None,
         executors.run_dask(sweep_spec, path, todo, clock, address=address, workers=workers)
     end, cpu = time.perf_counter(), time.process_time() - cpu
     clock()
+    solver = float(np.nansum(open_store(path).seconds.values))
     shutil.rmtree(path)
     n = clock.count
     return {"points": n, "wall": end - start, "cpu": cpu, "from_first": clock.last - clock.first,
             "per_point_from_first": (clock.last - clock.first) / max(n - 1, 1),
-            "per_point_steady": clock.steady() if kind != "serial" else None}
+            "per_point_steady": clock.steady() if kind != "serial" else None,
+            "solver_seconds": solver,
+            "solver_share": solver / (workers * (clock.last - clock.first))}
 
 
 def overhead(repeats: int = 5, fills: int = 10, speeds: int = 100, folder=None) -> dict:
@@ -220,6 +229,11 @@ def _dask(folder, quick, log) -> dict:
     out = {k: min(v, key=lambda r: r["from_first"]) for k, v in rows.items()}
     out["runs"] = rows
     out["overhead"] = out["dask"]["from_first"] / out["local"]["from_first"] - 1.0
+    # the share of the workers' time spent in the solver (its own clock, in the store) does
+    # not move with the machine's load as the wall time does
+    share = {k: statistics.median(r["solver_share"] for r in v) for k, v in rows.items()}
+    out["solver_share"] = share
+    out["overhead_by_share"] = share["local"] / share["dask"] - 1.0
     return out
 
 
@@ -247,6 +261,10 @@ def markdown(report: dict) -> str:
         f"{one / two:.2f}x ({1e3 * one:.3f} -> {1e3 * two:.3f} ms per point) |",
     ]
     if "skipped" not in d:
+        sh = d["solver_share"]
+        lines.append(f"| share of the workers' time in the solver, local / Dask (median of 2) | "
+                     f"{100 * sh['local']:.0f} % / {100 * sh['dask']:.0f} %: Dask overhead "
+                     f"{100 * d['overhead_by_share']:+.1f} % |")
         lines.append(f"| Dask LocalCluster (2 workers) against local, {d['local']['points']} "
                      f"solves of {1e3 * 2 * d['local']['per_point_from_first']:.0f} ms, "
                      f"faster of two alternated runs from the first record | "
