@@ -11,16 +11,23 @@
 ``granpde map STORE`` on the command line; ``xarray.open_dataset(STORE)`` reads a store.
 """
 
+import importlib
 import sys
 import types
 
-from .dataset import open_store
-from .maps import regime_map
-from .run import sweep
-from .spec import SweepSpec, load, parse
-from .store import StoreError
+#: public names and their modules, imported on first use (``granpde sweep --help`` and
+#: the other commands do not pay for xarray, scipy and the solvers)
+_PUBLIC = {"open_store": "dataset", "regime_map": "maps", "sweep": "run", "SweepSpec": "spec",
+           "load": "spec", "parse": "spec", "StoreError": "store"}
 
-__all__ = ["StoreError", "SweepSpec", "load", "open_store", "parse", "regime_map", "sweep"]
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name):
+    if name in _PUBLIC:
+        return getattr(importlib.import_module(f".{_PUBLIC[name]}", __name__), name)
+    msg = f"module {__name__!r} has no attribute {name!r}"
+    raise AttributeError(msg)
 
 
 class _CallableModule(types.ModuleType):
@@ -28,6 +35,8 @@ class _CallableModule(types.ModuleType):
     modules stay reachable as attributes."""
 
     def __call__(self, *args, **kwargs):
+        from .run import sweep
+
         return sweep(*args, **kwargs)
 
 
