@@ -28,6 +28,8 @@ from .closures.runtime import slot_addresses
 from .core import local, pack_model
 
 FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
+#: the families with a granular temperature (kinetic-theory coefficients)
+KINETIC_FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 _KINETIC_ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation")
 _FRICTION_ROLES = ("frictional_pressure", "frictional_viscosity")
 #: packing limit of spheres cannot exceed the FCC value
@@ -109,7 +111,8 @@ class Model:
         (:func:`granpde.closures.runtime.slot_addresses`, compiled adapters of the
         user's own closures). Compiled code never depends on either."""
         closures = {role: (c.closure.code, c.par) for role, c in self.choices.items()}
-        vector = pack_model(self.restitution, self.nu_max, closures)
+        vector = pack_model(self.restitution, self.nu_max, closures,
+                            frictional_heating=self.options.get("frictional_heating", False))
         return vector, slot_addresses({role: c.closure for role, c in self.choices.items()})
 
     def coefficients(self, nu) -> dict[str, np.ndarray]:
@@ -275,20 +278,26 @@ def ktgf_friction(
     frictional_viscosity="schaeffer",
     friction_angle_deg: float = 28.5,
     shear_rate_reg: float = 1e-3,
+    frictional_heating: bool = False,
     **params: float,
 ) -> Model:
     """Model 2: KTGF plus Johnson-Jackson frictional pressure and Schaeffer viscosity.
 
     Frictional work is not a source of granular temperature (as in MFiX and
-    OpenFOAM). ``friction_angle_deg`` is in degrees; ``shear_rate_reg`` [1/s]
-    regularises the Schaeffer viscosity (see :mod:`granpde.closures.friction`).
+    OpenFOAM); ``frictional_heating=True`` switches it into the energy source (a
+    what-if, to see what that choice does). ``friction_angle_deg`` is in degrees;
+    ``shear_rate_reg`` [1/s] regularises the Schaeffer viscosity (see
+    :mod:`granpde.closures.friction`).
     """
+    if not isinstance(frictional_heating, bool):
+        msg = f"frictional_heating must be true or false, got {frictional_heating!r}"
+        raise ValueError(msg)
     options = dict(restitution=restitution, nu_max=nu_max, radial=radial, pressure=pressure,
                    viscosity=viscosity, conductivity=conductivity, dissipation=dissipation,
                    frictional_pressure=frictional_pressure,
                    frictional_viscosity=frictional_viscosity,
                    friction_angle_deg=friction_angle_deg, shear_rate_reg=shear_rate_reg,
-                   **params)
+                   frictional_heating=frictional_heating, **params)
     specs = dict(radial=radial, pressure=pressure, viscosity=viscosity,
                  conductivity=conductivity, dissipation=dissipation,
                  frictional_pressure=frictional_pressure,
@@ -353,11 +362,20 @@ def mu_i(
                    restitution=restitution, **params)
     model = _build("mu_i", restitution, nu_max, {"mu_i": rheology}, params, options,
                    dilatancy=dil)
-    mu_s, mu_2 = model.choices["mu_i"].par[:2]
-    if not 0.0 < mu_s <= mu_2:
-        msg = f"mu(I) needs 0 < mu_s <= mu_2, got mu_s={mu_s}, mu_2={mu_2}"
-        raise ValueError(msg)
+    _check_rheology(model)
     return model
+
+
+def _check_rheology(model: Model) -> None:
+    """A mu(I) law must start at mu(0) > 0 and rise with I (the Couette cell inverts it)."""
+    choice = model.choices["mu_i"]
+    inertial = np.concatenate([[0.0], np.geomspace(1e-6, 1e3, 40)])
+    mu = np.array([choice.closure.func(i, choice.array) for i in inertial])
+    if not (np.all(np.isfinite(mu)) and mu[0] > 0.0 and np.all(np.diff(mu) >= 0.0)
+            and mu[-1] > mu[0]):
+        msg = (f"the mu(I) rheology {choice.closure.name!r} must give mu(0) > 0 and rise with "
+               f"I (mu_s < mu_2 for Jop's law); got mu(0) = {mu[0]:g}, mu(1e3) = {mu[-1]:g}")
+        raise ValueError(msg)
 
 
 FACTORIES: dict[str, Callable[..., Model]] = {

@@ -8,6 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .._output import save_figure
 from ..pdes.couette import CouettePDE
 from ..pdes.couette_high_order import fill_weights
 from ..pdes.couette_kernel import FACE_ROWS
@@ -261,8 +262,8 @@ def plot_solution(sol, path=None):
 
 
 def _save_figure(fig, path) -> None:
-    """Write a figure of this module (the one place it writes files)."""
-    fig.savefig(path, dpi=120)
+    """Write a figure of this module (the one place it writes files), atomically."""
+    save_figure(fig, path, dpi=120)
 
 
 def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSEST,

@@ -37,6 +37,7 @@ from scipy.optimize import brentq, minimize
 from threadpoolctl import threadpool_limits
 
 from .._checks import check_nonnegative, check_positive
+from .._output import save_figure
 
 __all__ = [
     "FENISTEIN_FILLS",
@@ -361,5 +362,5 @@ def plot_surfaces(surfaces, path=None):
               title="surface band centre (local limit)")
     right.legend(fontsize=7)
     if path is not None:
-        fig.savefig(path, dpi=120)
+        save_figure(fig, path, dpi=120)
     return fig

@@ -111,6 +111,23 @@ class SweepSpec:
         return with_keys(self.base, self.assignment(index))
 
 
+def _check_keys(where: str, table, allowed: set[str], required: set[str] = frozenset()) -> dict:
+    """``table`` if it is a table with only ``allowed`` keys and all ``required`` ones."""
+    if not isinstance(table, dict):
+        msg = f"[{where}] must be a table, got {table!r}"
+        raise io.SceneError(msg)
+    unknown = set(table) - allowed
+    if unknown:
+        msg = (f"unknown key(s) {', '.join(sorted(unknown))} in [{where}]; "
+               f"valid: {', '.join(sorted(allowed))}")
+        raise io.SceneError(msg)
+    missing = required - set(table)
+    if missing:
+        msg = f"missing key(s) {', '.join(sorted(missing))} in [{where}]"
+        raise io.SceneError(msg)
+    return table
+
+
 def with_keys(base: dict, assignment: dict) -> dict:
     """A deep copy of a scene dict with dotted keys set (and their exclusive partners removed)."""
     data = copy.deepcopy(base)
@@ -150,7 +167,7 @@ def parse(text: str, *, where: str | Path = ".", name: str = "sweep") -> SweepSp
     except tomllib.TOMLDecodeError as err:
         msg = f"sweep file {name!r} is not valid TOML: {err}"
         raise io.SceneError(msg) from None
-    io.check_keys("sweep file", data, TOP_KEYS, {"base", "axis"})
+    _check_keys("sweep file", data, TOP_KEYS, {"base", "axis"})
     base, base_text = _base(data["base"], Path(where))
     kind = io.scene_kind(base)
     if kind != "couette":
@@ -241,7 +258,7 @@ def _axis(table, n: int) -> Axis:
     if not isinstance(table, dict) or not isinstance(table.get("key"), str):
         msg = f"{where} needs key = \"section.name\" (a dotted scene key)"
         raise io.SceneError(msg)
-    io.check_keys(f"axis {n} ({table['key']})", table, AXIS_KEYS, {"key"})
+    _check_keys(f"axis {n} ({table['key']})", table, AXIS_KEYS, {"key"})
     where = f"axis {n} ({table['key']})"
     _check_key(where, table["key"])
     values, spacing = _values(where, table)
@@ -251,7 +268,7 @@ def _axis(table, n: int) -> Axis:
             msg = f"{where}: each [[axis.zip]] needs key = \"section.name\""
             raise io.SceneError(msg)
         zwhere = f"{where}, zip {z['key']}"
-        io.check_keys(zwhere, z, ZIP_KEYS, {"key"})
+        _check_keys(zwhere, z, ZIP_KEYS, {"key"})
         _check_key(zwhere, z["key"])
         zvalues, _ = _values(zwhere, z)
         if len(zvalues) != len(values):
@@ -305,7 +322,7 @@ ARCLENGTH_KEYS = {"enabled", "steps", "step"}
 
 def _arclength(data: dict) -> dict:
     """``[arclength]``: how folds are followed in the chain key (on by default)."""
-    table = io.check_keys("arclength", data.get("arclength", {}), ARCLENGTH_KEYS)
+    table = _check_keys("arclength", data.get("arclength", {}), ARCLENGTH_KEYS)
     enabled = table.get("enabled", True)
     if not isinstance(enabled, bool):
         msg = f"[arclength] enabled must be true or false, got {enabled!r}"
@@ -322,10 +339,11 @@ def _arclength(data: dict) -> dict:
 
 
 def _check_points(spec: SweepSpec) -> None:
-    """Build the scene at both ends of every axis: a bad value names its key."""
+    """Check the scene at every value of every axis (the others at their first): a bad
+    value names its key."""
     first = tuple(0 for _ in spec.axes)
     for n, axis in enumerate(spec.axes):
-        for i in {0, len(axis.values) - 1}:
+        for i in range(len(axis.values)):
             index = (*first[:n], i, *first[n + 1:])
             try:
                 io.couette_from_dict(spec.scene_dict(index))
