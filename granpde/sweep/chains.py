@@ -153,6 +153,9 @@ class PointSolver:
             return sol, f"warm, {halvings} bisections" if halvings else "warm", None
         except SteadyStateError as err:
             failure = err
+        except ValueError:  # the previous solution is not admissible (nu above a lower nu_max)
+            return solve_couette(scene, **options), "cold (the previous solution does not " \
+                "fit this scene)", None
         if (len(history) == 2 and self.spec.arclength["enabled"]
                 and scene.cells <= ARCLENGTH_CELLS):
             out = self._arclength(scene, options, assignment, history)

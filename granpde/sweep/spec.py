@@ -341,6 +341,12 @@ def _arclength(data: dict) -> dict:
 def _check_points(spec: SweepSpec) -> None:
     """Check the scene at every value of every axis (the others at their first): a bad
     value names its key."""
+    for n, axis in enumerate(spec.axes):  # each axis's keys alone on the base scene first
+        try:
+            io.couette_from_dict(with_keys(spec.base, axis.assignment(0)))
+        except (io.SceneError, ValueError) as err:
+            msg = f"axis {n + 1} ({axis.key}): {err}"
+            raise io.SceneError(msg) from None
     first = tuple(0 for _ in spec.axes)
     for n, axis in enumerate(spec.axes):
         for i in range(len(axis.values)):

@@ -114,9 +114,24 @@ def test_an_interrupted_chain_resumes_bit_for_bit(tmp_path):
     assert_same_results(reference, resumed)
 
 
-def test_an_invalid_point_inside_an_axis_is_refused_and_the_chain_goes_on(tmp_path):
-    ds = _chain_sweep(tmp_path, "confinement.fill", [0.4, 0.7, 0.5], cells=16)
-    assert list(ds.status.values) == ["solved", "refused", "solved"]
-    assert "fill" in ds.reason.values[1]
-    assert ds.reason.values[2] == "warm"  # from the last solved point
-    assert np.isnan(ds.shear_stress_inner.values[1])
+def test_an_invalid_combination_is_refused_and_the_chain_goes_on(tmp_path):
+    """Each value is valid with the others' first values (checked when the file is read);
+    fill 0.6 with nu_max 0.58 is not, and is refused when the sweep meets it."""
+    text = BASE + """
+[[axis]]
+key = "confinement.fill"
+values = [0.4, 0.6]
+
+[[axis]]
+key = "model.nu_max"
+values = [0.64, 0.58, 0.62]
+"""
+    ds = sweep(sweep_spec.parse(text), tmp_path / "s", executor="serial", progress=False)
+    assert list(ds.status.values[1]) == ["solved", "refused", "solved"]
+    assert "fill" in ds.reason.values[1, 1]
+    assert np.isnan(ds.shear_stress_inner.values[1, 1])
+    assert (ds.status.values[0] == "solved").all()
+    # a previous solution denser than a lower nu_max allows is no warm start: a cold solve
+    assert ds.reason.values[0, 1].startswith("cold (the previous solution does not fit")
+    assert ds.reason.values[1, 2].startswith("cold (the previous solution does not fit")
+    assert ds.reason.values[0, 2] == "warm"  # nu_max 0.62 from the solution at 0.58
