@@ -41,7 +41,7 @@ def counting_compilations():
 def _scenes():
     """One small scene per kernel path: second order with each family, wall condition and
     confinement kind; the high orders; friction (its exact momentum block)."""
-    from .models import divergence, ktgf, ktgf_friction
+    from .models import divergence, ktgf, ktgf_friction, nonlocal_fluidity
     from .scenes.couette import Couette, Wall
 
     jj = Wall("johnson_jackson", "johnson_jackson")
@@ -52,6 +52,8 @@ def _scenes():
         (base.with_(model=divergence(), fill=None, pressure=500.0, inner=jj,
                     outer=Wall("no_slip", "fixed", value=1e-4), centrifugal=True), {}),
         (base.with_(model=ktgf_friction(), fill=0.58), {}),
+        (base.with_(model=nonlocal_fluidity(), fill=None, pressure=100.0, wall_speed=2e-4),
+         {}),
     ]
 
 
@@ -67,9 +69,10 @@ def warm() -> dict:
             sol = solve_couette(scene, **options)
             sol.to_dict()
             sol.pde.evolution_rate(sol.state)
-        for factory in FACTORIES.values():
+        for family, factory in FACTORIES.items():
             model = factory()
-            solve_simple_shear(SimpleShear(model, 0.55, 10.0, 1e-3, 2500.0))
+            if family != "nonlocal":  # homogeneous shear does not fix its pressure
+                solve_simple_shear(SimpleShear(model, 0.55, 10.0, 1e-3, 2500.0))
             if model.is_kinetic:
                 model.coefficients(np.array([0.3, 0.55]))
     return {"seconds": time.perf_counter() - start, "compiled": counter.count}

@@ -31,6 +31,11 @@ class NonlocalCouetteSolution:
     order = 2
 
     @property
+    def state(self):
+        """The steady state (a py-pde field collection)."""
+        return self.result.state
+
+    @property
     def r(self) -> np.ndarray:
         return self.pde.r
 

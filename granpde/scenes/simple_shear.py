@@ -31,6 +31,10 @@ class SimpleShear:
         if not isinstance(self.model, Model):
             msg = f"model must be a granpde Model (see granpde.models), got {self.model!r}"
             raise ValueError(msg)
+        if self.model.family == "nonlocal":
+            msg = ("homogeneous simple shear of the nonlocal model is its local law "
+                   "mu = mu_s + b I at any pressure: a fill does not fix it (use mu_i)")
+            raise ValueError(msg)
         # the fill is called "fill" in messages, as in scene files and results
         for name, label in (("nu", "fill"), ("shear_rate", "shear_rate"),
                             ("diameter", "diameter"), ("density", "density")):

@@ -196,7 +196,8 @@ def model_options(family: str, **fixed) -> st.SearchStrategy[dict]:
     """Factory options of a model family: combinations of registered closure names.
 
     Args:
-        family: ``"ktgf"``, ``"ktgf_friction"``, ``"divergence"`` or ``"mu_i"``.
+        family: ``"ktgf"``, ``"ktgf_friction"``, ``"divergence"``, ``"mu_i"`` or
+            ``"nonlocal"``.
         **fixed: options to fix; a value, or a strategy to draw it from.
             ``restitution`` defaults to :func:`restitutions`; ``nu_max`` to the
             factory default.
@@ -210,6 +211,9 @@ def model_options(family: str, **fixed) -> st.SearchStrategy[dict]:
     drawn: dict[str, st.SearchStrategy] = {"restitution": restitutions()}
     if family == "mu_i":
         drawn["rheology"] = closure_names("mu_i")
+    elif family == "nonlocal":
+        drawn["rheology"] = closure_names("nonlocal_fluidity")
+        drawn["A"] = st.floats(0.05, 1.5)
     else:
         roles = ["radial", "pressure", "conductivity", "dissipation"]
         if family == "divergence":
