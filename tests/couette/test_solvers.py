@@ -259,8 +259,8 @@ def test_returned_solutions_are_physical(scenes):
         assert np.all(np.isfinite(sol.pressure))
         assert np.all(sol.pressure > 0)
         io._clean(sol.to_dict())  # raises on NaN or inf anywhere in the result
-        if scene.fill is not None:
-            assert sol.inventory() == pytest.approx(scene.fill, rel=1e-10)
+        if scene.fill is not None:  # the inventory is a row of the residual: within tol
+            assert sol.inventory() == pytest.approx(scene.fill, rel=1e-8)
     assert solved >= 6
 
 
