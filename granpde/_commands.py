@@ -19,6 +19,7 @@ from .bench import add_parser as add_bench_parser
 from .cli import EXIT_BAD_INPUT
 from .scenes.simple_shear import SimpleShear, solve_simple_shear
 from .schema import limits
+from .sweep.cli import add_sweep_parsers
 
 EXIT_TEXT = """\
 exit status: 0 solved (and the result checked), 1 output pipe closed (| head), 2 bad input
@@ -297,6 +298,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--no-progress", action="store_true", help="no progress bar")
     compare.set_defaults(func=cmd_compare)
     add_bench_parser(sub)
+    add_sweep_parsers(sub)
     warm = sub.add_parser("compile", help="compile every built-in kernel once, after installing",
                           description="Compile (or load from numba's disk cache) every "
                           "built-in kernel, so that the first solve of a notebook, a script "
