@@ -45,8 +45,11 @@ def evaluate(closure, nu, e, g0):
 
 
 def with_g0(closure, radial, nu, e, nu_max):
+    """The coefficient at nu, g0 from ``radial``; a packing parameter of the closure
+    (nu_c of the pure dense divergence form) set to nu_max, as the models set it."""
     g = radial.func(nu, nu_max, radial.par())
-    return evaluate(closure, nu, e, g)
+    fixed = {"nu_c": nu_max} if "nu_c" in closure.params else {}
+    return closure.func(nu, e, g, closure.par(**fixed))
 
 
 def dense_mu_eff(viscosity, e, g0):

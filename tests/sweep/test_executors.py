@@ -28,7 +28,9 @@ from ._common import SWEEP, assert_same_results, write
 ROOT = Path(__file__).resolve().parents[2]
 GALLERY_SWEEP = ROOT / "gallery" / "sweeps" / "ktgf_speed_fill.toml"
 #: a longer sweep (2 x 200 points of 1 ms) so that the kill lands mid-run
-LONG = SWEEP.replace("[0.5, 4.0, 4]", "[0.5, 4.0, 200]")
+# long enough (about a second per chain on this machine) that a worker is still running when
+# the test kills it
+LONG = SWEEP.replace("[0.5, 4.0, 4]", "[0.5, 4.0, 400]").replace("cells = 16", "cells = 256")
 TRACED = """
 import sys
 from granpde.sweep import chains
