@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import core, models
 from ..pdes.cylinder import CylinderPDE
+from ..pdes.cylinder_nonlocal import NonlocalCylinderPDE
 from ..scenes.cylinder import CellWall, Cylinder, Patch
 from ..solvers.continuation import NEWTON_DTAU, WARM_DTAU, homotopy
 from ..solvers.sequencing import interpolate_grid, refine_grid
@@ -20,6 +21,12 @@ COARSEST = 8
 HOMOTOPY_FACTOR = 10.0
 #: default residual threshold: the torque balance of the patches then closes to < 1e-10
 TOL = 1e-10
+
+
+def cylinder_pde(scene: Cylinder) -> CylinderPDE:
+    """The PDE of a scene's family: :class:`NonlocalCylinderPDE` for the nonlocal family,
+    else :class:`CylinderPDE`."""
+    return NonlocalCylinderPDE(scene) if scene.model.family == "nonlocal" else CylinderPDE(scene)
 
 
 @dataclass(frozen=True)
@@ -54,6 +61,11 @@ class CylinderSolution:
     @property
     def temperature(self) -> np.ndarray | None:
         return self._field(1) if self.pde.kinetic else None
+
+    @property
+    def fluidity(self) -> np.ndarray | None:
+        """The nonlocal family's fluidity g [1/s] (None for the other families)."""
+        return self._field(1) if self.pde.fields[1:] == ("fluidity",) else None
 
     @cached_property
     def _fluxes(self) -> dict:
@@ -111,7 +123,7 @@ class CylinderSolution:
             "r": self.r, "z": self.z,
             "u_theta": self.u_theta, "omega": self.omega, "nu": self.nu,
             "pressure": self.pressure, "temperature": self.temperature,
-            "shear_rate": self.shear_rate, "inertial_number": self.inertial_number,
+            "fluidity": self.fluidity, "shear_rate": self.shear_rate, "inertial_number": self.inertial_number,
             "torque": self.torque, "torque_imbalance": self.torque_imbalance,
             "residual": self.result.residual, "stalled": self.result.stalled,
             "iterations": self.result.iterations, "seconds": self.result.seconds,
@@ -143,7 +155,7 @@ def first_guess(scene: Cylinder) -> np.ndarray:
     """The first guess of a scene's unknowns: u of its Newtonian twin, then
     :meth:`CylinderPDE.initial_data` for T and nu."""
     twin = _newtonian_solve(newtonian_twin(scene))
-    return CylinderPDE(scene).initial_data(u=twin.data[0])
+    return cylinder_pde(scene).initial_data(u=twin.data[0])
 
 
 def _cold(scene: Cylinder, options: dict) -> SteadyResult:
@@ -161,7 +173,7 @@ def _cold(scene: Cylinder, options: dict) -> SteadyResult:
         init = make(start).state_from_arrays(*guess)
         return homotopy(make, start, scene.regularisation, factor=HOMOTOPY_FACTOR,
                         initial=init, **options)
-    pde = CylinderPDE(scene)
+    pde = cylinder_pde(scene)
     if m.has_friction:
         target = m["frictional_viscosity"].par[1]
         start = max(scene.speed_scale / scene.gap, target)
@@ -185,10 +197,12 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
     regularisation are reached by homotopy on the coarsest grid. ``initial``, a previous
     solution (any grid, any speed: u rescaled by the speed ratio, T by its square), is a
     warm start on the scene's grid. The residual threshold ``tol`` defaults to
-    :data:`TOL`.
+    :data:`TOL`; a PDE with a ``residual_floor`` (the round-off floor of the nonlocal
+    family's rigid zones) raises it to that floor.
     """
-    solver_options = {"tol": TOL, **solver_options}
-    pde = CylinderPDE(scene)
+    pde = cylinder_pde(scene)
+    tol = solver_options.get("tol", TOL)
+    solver_options = {**solver_options, "tol": max(tol, getattr(pde, "residual_floor", 0.0))}
     if initial is not None:
         y = _warm_unknowns(initial, pde)
         return CylinderSolution(scene, pde, solve_steady(
@@ -197,7 +211,7 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
         return CylinderSolution(scene, pde, _cold(scene, solver_options))
 
     def make(shape):
-        return pde if shape == scene.shape else CylinderPDE(scene.with_(
+        return pde if shape == scene.shape else cylinder_pde(scene.with_(
             cells_r=shape[0], cells_z=shape[1]))
 
     def cold(shape):
@@ -219,10 +233,13 @@ def _warm_unknowns(initial: CylinderSolution, pde: CylinderPDE) -> np.ndarray:
     x[0] *= ratio
     if pde.kinetic:
         x[1] *= ratio**2
+    elif initial.fluidity is not None:
+        x[1] *= ratio  # g = shear rate / mu
     prob_y = initial.result.problem.transforms.to_y(x)
     if initial.scene.shape == pde.scene.shape:
         return prob_y
     return interpolate_grid(prob_y, (initial.r, initial.z), (pde.r, pde.z))
 
 
-__all__ = ["CylinderSolution", "first_guess", "newtonian_twin", "solve_cylinder"]
+__all__ = ["CylinderSolution", "cylinder_pde", "first_guess", "newtonian_twin",
+           "solve_cylinder"]

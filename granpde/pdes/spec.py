@@ -90,6 +90,11 @@ class SteadySpec:
             sqrt(machine epsilon)); rates that change on a scale far below the unknowns'
             own (a regularised yield stress) want a smaller one: the truncation error
             falls with the step, the round-off error grows only as epsilon / step.
+        pivot_threshold: the sparse direct solve's diagonal pivot threshold (SuperLU's
+            ``diag_pivot_thresh``; default 1, partial pivoting): a smaller one keeps the
+            diagonal pivots of the nested-dissection order where an equation depends far
+            more strongly on a neighbour's unknown than on its own (the fill, and so the
+            factor's cost, then stays that of the order).
     """
 
     fields: tuple[FieldSpec, ...]
@@ -102,6 +107,7 @@ class SteadySpec:
     central: bool | None = None
     cross: bool = False
     difference_step: float | None = None
+    pivot_threshold: float | None = None
 
     @classmethod
     def default(cls, state) -> SteadySpec:

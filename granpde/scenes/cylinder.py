@@ -24,11 +24,14 @@ from typing import ClassVar
 
 import numpy as np
 
-from .._checks import check_positive, check_range, check_scalar
+from .._checks import check_choice, check_positive, check_range, check_scalar
 from ..models import Model
 from .couette import MAX_SPEED, MIN_GAP_DIAMETERS, SLIP_CONDITIONS, Wall
 
 SIDES = ("inner", "outer", "bottom", "top")
+#: wall conditions of the nonlocal family's fluidity: no flux (Henann and Kamrin's) or the
+#: wall cell's local fluidity at the wall
+FLUIDITY_CONDITIONS = ("zero_flux", "local")
 #: smallest number of cells in each direction (wall values extrapolate over two cells)
 MIN_CELLS = 4
 
@@ -36,12 +39,15 @@ MIN_CELLS = 4
 @dataclass(frozen=True)
 class CellWall(Wall):
     """Conditions of one wall patch: :class:`~granpde.scenes.couette.Wall` plus
-    ``slip = "frictionless"`` (zero shear stress, the lid's condition)."""
+    ``slip = "frictionless"`` (zero shear stress, the lid's condition) and, for the
+    nonlocal family, the ``fluidity`` condition (:data:`FLUIDITY_CONDITIONS`)."""
 
+    fluidity: str = "zero_flux"
     SLIPS: ClassVar[tuple[str, ...]] = (*SLIP_CONDITIONS, "frictionless")
 
     def __post_init__(self):
         super().__post_init__()
+        check_choice("fluidity", self.fluidity, FLUIDITY_CONDITIONS)
         if self.slip == "frictionless" and self.temperature == "johnson_jackson":
             msg = ("a frictionless wall has no Johnson-Jackson heat flux (no slip work); use "
                    "temperature = 'adiabatic' or 'fixed'")
@@ -51,6 +57,12 @@ class CellWall(Wall):
     def kinetic_only(self) -> bool:
         """Whether the conditions need a granular temperature (kinetic families)."""
         return self.slips or self.temperature != "adiabatic"
+
+    def describe(self) -> dict:
+        out = super().describe()
+        if self.fluidity != "zero_flux":
+            out["fluidity"] = self.fluidity
+        return out
 
 
 #: the default lid: zero shear stress, no heat flux
@@ -198,6 +210,10 @@ class Cylinder:
             if p.wall.kinetic_only and not kinetic:
                 msg = (f"patch {p.label!r}: the {self.model.family} family has no granular "
                        "temperature: its walls are no_slip or frictionless and adiabatic")
+                raise ValueError(msg)
+            if p.wall.fluidity != "zero_flux" and self.model.family != "nonlocal":
+                msg = (f"patch {p.label!r}: fluidity = {p.wall.fluidity!r} needs the nonlocal "
+                       f"family (the {self.model.family} family has no fluidity field)")
                 raise ValueError(msg)
         if kinetic and self.model.restitution >= 1.0 and not any(
                 p.wall.temperature == "fixed" or (p.wall.temperature == "johnson_jackson"

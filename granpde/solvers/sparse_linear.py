@@ -34,8 +34,9 @@ class _Direct:
     """SuperLU of a CSR matrix (factored as the CSC of its transpose), in the unknowns'
     ``order`` (a fill-reducing permutation, kept by SuperLU) or, without one, COLAMD's."""
 
-    def __init__(self, indptr, indices, n, order=None):
+    def __init__(self, indptr, indices, n, order=None, pivot=None):
         self.n, self.order = n, order
+        self.pivot = 1.0 if pivot is None else pivot
         if order is None:
             self.indptr, self.indices, self.take = indptr, indices, None
             return
@@ -52,7 +53,8 @@ class _Direct:
             values = values[self.take]
         a_t = csc_matrix((values, self.indices, self.indptr), shape=(self.n, self.n))
         try:
-            self.lu = splu(a_t, permc_spec="COLAMD" if self.order is None else "NATURAL")
+            self.lu = splu(a_t, permc_spec="COLAMD" if self.order is None else "NATURAL",
+                           diag_pivot_thresh=self.pivot)
         except RuntimeError as err:  # "Factor is exactly singular"
             raise Singular from err
 
@@ -94,9 +96,10 @@ class SparseSystem:
     """
 
     def __init__(self, indptr, indices, *, bordered: bool = False, krylov: bool = False,
-                 order: np.ndarray | None = None):
+                 order: np.ndarray | None = None, pivot: float | None = None):
         """``order``: a fill-reducing order of the unknowns for the direct solve (not
-        bordered; default COLAMD's)."""
+        bordered; default COLAMD's); ``pivot``: the direct solve's diagonal pivot
+        threshold (default 1)."""
         n = indptr.size - 1
         self.n, self.bordered = n, bordered
         rows = np.repeat(np.arange(n), np.diff(indptr))
@@ -113,7 +116,7 @@ class SparseSystem:
         elif krylov:
             self.inner = solver(indptr, indices, n)
         else:
-            self.inner = solver(indptr, indices, n, order)
+            self.inner = solver(indptr, indices, n, order, pivot)
 
     def factor(self, jacobian: np.ndarray, shift: float, last_row: np.ndarray | None = None):
         """Factor ``shift I - J`` (J's CSR values ``jacobian``). Raises :class:`Singular`."""

@@ -57,7 +57,7 @@ class SparseNewton:
         order = (cells[:, None] * nf + np.arange(nf)).ravel() if len(problem.grid_shape) == 2 \
             else None
         self.system = SparseSystem(self.indptr, self.indices, bordered=self.bordered,
-                                   krylov=krylov, order=order)
+                                   krylov=krylov, order=order, pivot=spec.pivot_threshold)
         self.method = "krylov" if krylov else "direct"
         self.row = np.zeros(nf * nc)
         self.central = problem.central
