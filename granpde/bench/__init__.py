@@ -9,7 +9,8 @@
 * :mod:`.workprecision`: the work-precision report (PNG, JSON, Markdown);
 * :mod:`.regularisation`: sensitivity to every regularisation parameter;
 * :mod:`.cylinder`, :mod:`.exact_cylinder`: the (r, z) cells' speed against error, and the
-  exact Newtonian split-bottom series.
+  exact Newtonian split-bottom series;
+* :mod:`.startup`: what compiling once buys (fresh processes, first solves, new numbers).
 
 Run everything with :func:`run` or ``granpde bench [--quick] [--out DIR]``
 (``python -m granpde.bench`` works too). Heavy modules load on use.
@@ -60,6 +61,13 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
     paths["cylinder_md"] = out / "cylinder.md"
     _output.write_json(paths["cylinder_json"], workprecision._jsonable(twod), indent=1)
     _output.write_text(paths["cylinder_md"], cylinder.markdown(twod))
+    from . import startup
+
+    started = startup.report(quick, log=log)
+    paths["startup_json"] = out / "startup.json"
+    paths["startup_md"] = out / "startup.md"
+    _output.write_json(paths["startup_json"], started, indent=1)
+    _output.write_text(paths["startup_md"], startup.markdown(started))
     if suite if suite is not None else not quick:
         rows = run_suite(log=log)
         paths["hard_cases_json"] = out / "hard_cases.json"
