@@ -32,17 +32,20 @@ def open_store(path: str | os.PathLike):
     dims = tuple(meta["dims"])
     status = np.full(shape, "pending", dtype=object)
     reason = np.full(shape, "", dtype=object)
-    scalars: dict[str, np.ndarray] = {}
+    columns: dict[str, tuple[list, list]] = {}  # scalar: (flat indices, values)
     profiles: dict[str, dict[int, np.ndarray]] = {}
     for i, rec in recs.items():
-        at = np.unravel_index(i, shape)
-        status[at], reason[at] = rec.status, rec.reason
+        status.flat[i], reason.flat[i] = rec.status, rec.reason
         for key, value in (rec.scalars or {}).items():
-            if key not in scalars:
-                scalars[key] = np.full(shape, np.nan)
-            scalars[key][at] = np.nan if value is None else float(value)
+            at, values = columns.setdefault(key, ([], []))
+            at.append(i)
+            values.append(np.nan if value is None else float(value))
         for key, value in (rec.profiles or {}).items():
             profiles.setdefault(key, {})[i] = value
+    scalars = {}
+    for key, (at, values) in columns.items():
+        scalars[key] = np.full(shape, np.nan)
+        scalars[key].flat[at] = values
     coords = {}
     for axis in meta["axes"]:
         coords[axis["key"]] = (axis["key"], np.asarray(axis["values"]))

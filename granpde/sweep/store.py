@@ -147,17 +147,37 @@ class Record:
     @classmethod
     def decode(cls, payload: bytes) -> Record:
         (n,) = struct.unpack_from("<I", payload)
-        head = json.loads(payload[4:4 + n])
+        head = payload[4:4 + n]
+        split = head.rfind(b',"x":')  # a quote inside the reason is escaped: not a match
+        if split < 0:
+            msg = "record header has no schema"
+            raise ValueError(msg)
+        point = json.loads(head[:split] + b"}")
+        names, sizes = _schema(head[split + 1:])
         offset = 4 + n
-        values = np.frombuffer(payload, "<f8", len(head["x"]), offset)
-        offset += 8 * len(head["x"])
-        scalars = {k: (None if np.isnan(v) else float(v))
-                   for k, v in zip(head["x"], values, strict=True)}
+        values = np.frombuffer(payload, "<f8", len(names), offset).tolist()
+        scalars = {k: (None if v != v else v) for k, v in zip(names, values, strict=True)}
+        offset += 8 * len(names)
         profiles = {}
-        for key, size in head["p"]:
+        for key, size in sizes:
             profiles[key] = np.frombuffer(payload, "<f8", size, offset)
             offset += 8 * size
-        return cls(head["i"], head["s"], head["why"], scalars, profiles)
+        return cls(point["i"], point["s"], point["why"], scalars, profiles)
+
+
+def _schema(text: bytes) -> tuple[list, list]:
+    """Scalar names and (profile, size) pairs of an encoded schema (parsed once)."""
+    parsed = _PARSED.get(text)
+    if parsed is None:
+        data = json.loads(b"{" + text)
+        parsed = (data["x"], [(k, int(size)) for k, size in data["p"]])
+        if len(_PARSED) < 256:
+            _PARSED[text] = parsed
+    return parsed
+
+
+#: schemas read here, by their encoded text
+_PARSED: dict[bytes, tuple[list, list]] = {}
 
 
 #: encoded schemas (scalar names, profile names and sizes) of the records written here

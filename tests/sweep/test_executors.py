@@ -31,6 +31,7 @@ GALLERY_SWEEP = ROOT / "gallery" / "sweeps" / "ktgf_speed_fill.toml"
 # long enough (about a second per chain on this machine) that a worker is still running when
 # the test kills it
 LONG = SWEEP.replace("[0.5, 4.0, 4]", "[0.5, 4.0, 400]").replace("cells = 16", "cells = 256")
+POINTS = sweep_spec.parse(LONG).size
 TRACED = """
 import sys
 from granpde.sweep import chains
@@ -181,14 +182,14 @@ def _job(name, tmp_path):
 def test_sigkill_loses_at_most_the_solve_in_flight_and_resume_is_identical(tmp_path):
     sweep_file, path, seen, started = _job("serial_kill", tmp_path)
     kept = store.records(path)  # a torn last record, if any, is dropped here
-    assert seen <= len(kept) < 400, "a kill mid-run keeps every record written before it"
+    assert seen <= len(kept) < POINTS, "a kill mid-run keeps every record written before it"
     lost = len(set(started) - set(kept))
     assert lost <= 1, f"{lost} solves lost; one solve was in flight (serial)"
     spec = sweep_spec.load(sweep_file)
     resumed = sweep(spec, path, resume=True, executor="serial", progress=False)
     after = store.records(path)
     new_logs = len(after) - len(kept)
-    assert new_logs == 400 - len(kept), "resume solves exactly the points not recorded"
+    assert new_logs == POINTS - len(kept), "resume solves exactly the points not recorded"
     reference = sweep(spec, tmp_path / "reference.sweep", executor="serial", progress=False)
     assert_same_results(reference, resumed)
     assert (resumed.status.values == "solved").all()
@@ -196,7 +197,7 @@ def test_sigkill_loses_at_most_the_solve_in_flight_and_resume_is_identical(tmp_p
 
 def test_killing_the_local_driver_stops_its_workers(tmp_path):
     settled, later, pids = _job("local_kill", tmp_path)
-    assert settled == later < 400, "no worker goes on writing once its driver is gone"
+    assert settled == later < POINTS, "no worker goes on writing once its driver is gone"
     for pid in pids:
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
@@ -205,7 +206,7 @@ def test_killing_the_local_driver_stops_its_workers(tmp_path):
 def test_a_lost_local_worker_is_replaced_and_the_results_are_identical(tmp_path):
     code, out, err, sweep_file, path, victim = _job("lost_worker", tmp_path)
     assert code == 0, err[-2000:]
-    assert "400 solved, 0 failed, 0 refused" in out
+    assert f"{POINTS} solved, 0 failed, 0 refused" in out
     ran = open_store(path)
     writers = {log.name.split("-")[-2] for log in (path / store.RECORDS).glob("*.log")}
     assert str(victim) in writers
