@@ -66,7 +66,7 @@ class CouetteSolution:
     def _fluxes(self):
         faces = np.empty((len(FACE_ROWS), self.scene.cells + 1))
         walls = np.empty(8)
-        pressure = self.pde.fluxes(np.ascontiguousarray(self.result.data), faces, walls,
+        pressure = self.pde.fluxes(np.ascontiguousarray(self.result.kernel_data), faces, walls,
                                    self.order)
         return dict(zip(FACE_ROWS, faces, strict=True)), walls, pressure
 
@@ -298,10 +298,9 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
         return _high_order(scene, order, initial, coarsest, solver_options)
     pde = CouettePDE(scene)
     if initial is not None:
-        start = pde.state_from_arrays(*_rescaled(initial, scene))
         dtau = FRICTION_WARM_DTAU if scene.model.has_friction else WARM_DTAU
         return CouetteSolution(scene, pde, solve_steady(
-            pde, start, **{"dtau": dtau, **solver_options}))
+            pde, _rescaled(initial, scene), **{"dtau": dtau, **solver_options}))
 
     def make(cells):
         return pde if cells == scene.cells else CouettePDE(scene.with_(cells=cells))
@@ -333,9 +332,8 @@ def _high_order(scene: Couette, order: int, initial, coarsest, options) -> Couet
     warm = {"dtau": WARM_DTAU, **options,
             "tol": high_order_tol(options.get("tol", TOL), scene.cells)}
     if initial is not None:
-        start = pde.state_from_arrays(*_rescaled(initial, scene))
-        return CouetteSolution(scene, pde, solve_steady(pde, start, order=order, **warm),
-                               order)
+        return CouetteSolution(scene, pde, solve_steady(pde, _rescaled(initial, scene),
+                                                        order=order, **warm), order)
     half = scene.cells // 2
     stages = []
     if coarsest is not None and scene.cells % 2 == 0 and half >= coarsest:

@@ -7,7 +7,9 @@ cell with a fill × wall-speed product (chains along the wall speed):
   the progress bar) against the bare warm solves of the same points in one process
   (scenes built beforehand, only ``solve_couette(scene, initial=previous)`` timed) and
   against the loop a user writes to keep the results; alternated, median of the
-  repeats, in CPU time of the process (the machine may be shared);
+  repeats, in CPU time of the process (the machine may be shared); once with chains
+  along the wall speed (the rescaled warm start is exact for a scale-free kinetic model:
+  each solve is one residual evaluation) and once along the fill (Newton steps);
 * **10^4 solves** (100 × 100 points, 256 cells) with the local executor on 2 worker
   processes, end to end (worker start and kernel compilation included) and from the
   first record on;
@@ -79,18 +81,19 @@ def bare(sweep_spec, *, loop: bool = False) -> float:
     ``to_dict`` of each point)."""
     from ..analysis import solve_couette
     from ..sweep.chains import PointSolver, chains
+    from ..sweep.spec import FIELDS
 
     solver = PointSolver(sweep_spec)
     total = 0.0
+    key = sweep_spec.chain_key
     for chain in chains(sweep_spec):
         points = [solver.point(i) for i in chain]
         scenes = [solver.scene(p)[0] for p in points]
         sol = solve_couette(scenes[0])
-        key = sweep_spec.chain_key
         start = time.process_time()
         for point, scene in zip(points[1:], scenes[1:], strict=True):
             if loop:
-                scene = scenes[0].with_(wall_speed=point[key])
+                scene = scenes[0].with_(**{FIELDS[key]: point[key]})
             sol = solve_couette(scene, initial=sol)
             if loop:
                 sol.to_dict()
@@ -155,9 +158,12 @@ def timed(sweep_spec, folder: Path, kind: str, workers: int = 2, address=None,
             "solver_share": solver / (workers * (clock.last - clock.first))}
 
 
-def overhead(repeats: int = 5, fills: int = 10, speeds: int = 100, folder=None) -> dict:
-    spec = product(fills, speeds)
-    bare(product(1, 3))  # compile in this process first
+def overhead(repeats: int = 5, fills: int = 10, speeds: int = 100, folder=None,
+             chain: str = "drive.wall_speed") -> dict:
+    from ..sweep.chains import chains
+
+    spec = product(fills, speeds, chain=chain)
+    bare(product(3, 3, chain=chain))  # compile in this process first
     rows = {"bare": [], "loop": [], "serial": []}
     for _ in range(repeats):
         rows["bare"].append(bare(spec))
@@ -166,7 +172,7 @@ def overhead(repeats: int = 5, fills: int = 10, speeds: int = 100, folder=None) 
     # bare times the warm steps only; the serial executor also solves the first point of
     # each chain cold: that cold solve is measured apart and taken off
     cold = _cold_seconds(spec)
-    warm = spec.size - fills
+    warm = spec.size - len(chains(spec))
     b = statistics.median(rows["bare"]) / warm
     user = statistics.median(rows["loop"]) / warm
     s = (statistics.median(rows["serial"]) - cold) / warm
@@ -195,6 +201,9 @@ def run(quick: bool = False, out=None, log=print) -> dict:
     try:
         log("[sweeps] overhead of the machinery (serial executor against bare solves)")
         report["overhead"] = overhead(repeats=3 if quick else 5, folder=folder)
+        log("[sweeps] the same, chains along the fill (warm solves that iterate)")
+        report["overhead_fill"] = overhead(repeats=3 if quick else 5, fills=20, speeds=20,
+                                           folder=folder, chain="confinement.fill")
         big = product(20, 100) if quick else product(100, 100)
         log(f"[sweeps] {big.size} solves, local executor, 2 workers")
         report["local_2"] = timed(big, folder, "local", 2)
@@ -240,19 +249,32 @@ def _dask(folder, quick, log) -> dict:
 def markdown(report: dict) -> str:
     from . import machine
 
-    o, big, sc, d = (report[k] for k in ("overhead", "local_2", "scaling", "dask"))
+    big, sc, d = (report[k] for k in ("local_2", "scaling", "dask"))
     one, two = sc[1]["per_point_steady"], sc[2]["per_point_steady"]
     lines = [
         "# Sweep benchmark", "", f"Machine: {machine.describe(report['machine'])}.", "",
+        "Chains along the wall speed start each point from the previous one rescaled "
+        "(u ~ V, T ~ V^2), which is exact for the scale-free kinetic models: the warm "
+        "solve is one residual evaluation. Chains along the fill take Newton steps.", "",
         "| measure | value |", "|---|---|",
-        f"| bare warm solve, 256 cells (median of {o['repeats']}) | "
-        f"{1e3 * o['bare_per_solve']:.3f} ms |",
-        f"| a user's loop keeping the results (with_, solve, to_dict) | "
-        f"{1e3 * o['loop_per_solve']:.3f} ms |",
-        f"| the same through the sweep (serial executor) | {1e3 * o['serial_per_solve']:.3f} ms |",
-        f"| sweep overhead per solve, against the bare solve | {100 * o['overhead']:.1f} % |",
-        f"| sweep overhead per solve, against the user's loop | "
-        f"{100 * o['overhead_vs_loop']:.1f} % |",
+    ]
+    for key, chain in (("overhead", "wall speed"), ("overhead_fill", "fill")):
+        o = report.get(key)
+        if o is None:
+            continue
+        lines += [
+            f"| chains along the {chain}: bare warm solve, 256 cells (median of "
+            f"{o['repeats']}) | {1e3 * o['bare_per_solve']:.3f} ms |",
+            f"| ... a user's loop keeping the results (with_, solve, to_dict) | "
+            f"{1e3 * o['loop_per_solve']:.3f} ms |",
+            f"| ... the same through the sweep (serial executor) | "
+            f"{1e3 * o['serial_per_solve']:.3f} ms |",
+            f"| ... sweep overhead per solve, against the bare solve | "
+            f"{100 * o['overhead']:.1f} % |",
+            f"| ... sweep overhead per solve, against the user's loop | "
+            f"{100 * o['overhead_vs_loop']:.1f} % |",
+        ]
+    lines += [
         f"| {big['points']} solves, local executor, 2 workers, end to end | "
         f"{big['wall']:.1f} s |",
         f"| the same from the first record on | {big['from_first']:.1f} s "

@@ -105,6 +105,8 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
 
     norm = evaluate(y)
     history[0] = norm
+    if norm < tol:
+        return CONVERGED, 0, 0, norm  # a warm start that is steady already
     jacobians = 1
     jacobian(y)  # at y: valid for the first step and its retries
     jac_at_start = True  # the Jacobian was taken at the start of this step

@@ -110,6 +110,8 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
     :func:`._ptc.ptc`. Returns ``(status, iterations, jacobians, residual norm)``."""
     norm = newton.residual(y)
     history[0] = norm
+    if norm < tol:
+        return CONVERGED, 0, 0, norm  # a warm start that is steady already
     jacobians = 1
     newton.jacobian(y)
     jac_at_start, chord = True, False

@@ -74,6 +74,15 @@ class SteadyResult:
         x = self.problem.transforms.to_x(self.unknowns)[0]
         return x if self.problem.template is None else x.reshape(self.problem.template.data.shape)
 
+    @property
+    def kernel_data(self) -> np.ndarray:
+        """The data as the compiled kernels read it, (fields [+ complements], cells): with
+        ``upper - x`` of the logit fields appended where the problem solves with
+        complements (full precision near a bound), else :attr:`data`."""
+        if self.unknowns is None or not self.problem.complements:
+            return np.asarray(self.data)
+        return self.problem.transforms.to_x(self.unknowns, self.problem.complements)[0]
+
 
 #: default convergence threshold of max |R|
 TOL = 1e-8
@@ -115,9 +124,6 @@ def _kernels(pde, state, order: int) -> tuple:
     if len(shape) == 1:
         return _compiled.rhs_cfunc(rhs, scalar), (empty,) * 4, no_functions()
     return _compiled.grid_rhs_cfunc(rhs, scalar, shape), (empty,) * 4, no_functions()
-
-
-_KINDS = {"identity": _compiled.IDENTITY, "log": _compiled.LOG, "logit": _compiled.LOGIT}
 
 
 class SteadyProblem:
@@ -173,7 +179,7 @@ class SteadyProblem:
             scalar = state.data.shape == grid.shape
             self.shape = (1, cells) if scalar else (state.data.shape[0], cells)
         nf = self.shape[0]
-        self.kinds = np.array([_KINDS[f.transform] for f in self.spec.fields])
+        self.kinds = self.transforms.kinds
         self.order = list(range(nf))
         self.cfield, self.weights, self.target = -1, np.zeros(self.shape[1]), 1.0
         if self.spec.constraint is not None:  # the constrained field goes last
@@ -302,6 +308,8 @@ def solve_steady(
         pde: a py-pde PDE on a 1-D or 2-D grid (granpde's classes or a user's own).
         state: initial guess or warm start (a previous solution); with
             ``unknowns``, only the layout of the state (optional for granpde's PDEs).
+            For a PDE with ``state_from_arrays`` (granpde's own) it may be the state's
+            data as an array (no field objects are built on the way).
         tol: convergence threshold of max |R|, the rates scaled by the time scale.
         max_iter: maximum number of pseudo-time steps.
         dtau: first pseudo time step, in units of the time scale.
@@ -331,17 +339,28 @@ def solve_steady(
         SteadyStateError: if it does not converge (with the residual history
             and the field and cell of the largest residual).
     """
-    first = None  # a granpde PDE's first guess as arrays: no state object on the way
-    if unknowns is None and state is None and hasattr(pde, "initial_data"):
+    warm = state is not None
+    first = None  # a granpde PDE's start as arrays: no state object on the way
+    if isinstance(state, np.ndarray):
+        if not hasattr(pde, "state_from_arrays"):
+            msg = (f"state as an array needs a PDE with state_from_arrays(); give "
+                   f"{type(pde).__name__} a py-pde field")
+            raise ValueError(msg)
+        first, state = np.asarray(state, dtype=float), None
+    elif unknowns is None and state is None and hasattr(pde, "initial_data"):
         first = np.asarray(pde.initial_data(), dtype=float)
     elif state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec, order)
     if improve is None:  # a first guess or a transfer between grids; not a warm start
-        improve = state is None
+        improve = not warm
     improve = improve and order == 2 and hasattr(pde, "improve_guess")
     if unknowns is None:
         x = first if first is not None else np.asarray(state.data, dtype=float)
+        if x.size != prob.shape[0] * prob.shape[1]:
+            msg = f"state must hold {prob.shape[0]} fields of {prob.shape[1]} cells, got " \
+                  f"an array of shape {x.shape}"
+            raise ValueError(msg)
         prob.transforms.check_domain(x.reshape(prob.shape), prob.labels)
         x = x.reshape(prob.shape)
         better = pde.improve_guess(np.ascontiguousarray(x)) if improve else None

@@ -17,6 +17,7 @@ driver follows the store (:class:`~granpde.sweep.store.Tail`) for the progress b
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 import time
@@ -40,19 +41,26 @@ def run_chain(spec: SweepSpec, out: str, chain: int) -> int:
     solver = getattr(_LOCAL, "solver", None)
     if solver is None or (solver.spec is not spec and solver.spec != spec):
         solver = _LOCAL.solver = PointSolver(spec)
-    from threadpoolctl import threadpool_limits
-
     points = chains(spec)[chain]
     done = store.records(out, chain)
     count = 0
     # one BLAS thread per worker: the workers already fill the cores
-    with store.Writer(out, chain) as writer, threadpool_limits(1, user_api="blas"):
+    with store.Writer(out, chain) as writer, _blas().limit(limits=1, user_api="blas"):
         for rec in solver.records(points, done):
             if _PARENT and os.getppid() != _PARENT[0]:
                 os._exit(1)  # the driver is gone (killed): stop, as its other workers do
             writer.append(rec)
             count += 1
     return count
+
+
+@functools.cache
+def _blas():
+    """This process's thread-pool controller (finding the libraries takes milliseconds:
+    once per process, not per chain)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
 
 
 def _init_local(parent: int) -> None:

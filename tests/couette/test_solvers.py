@@ -373,6 +373,29 @@ def test_restart_from_unknowns_is_converged_at_once():
         solve_steady(pde, unknowns=np.full_like(first.unknowns, np.nan))
 
 
+def test_a_warm_start_given_as_data_is_the_warm_start_given_as_a_state():
+    scene = SCENES["divergence/no-slip/adiabatic/fill"]
+    pde = CouettePDE(scene)
+    first = solve_steady(pde, tol=1e-10)
+    other = CouettePDE(scene.with_(wall_speed=1.5 * scene.speed_scale))
+    data = np.asarray(first.data)
+    by_state = solve_steady(other, other.state_from_arrays(*data), tol=1e-10)
+    by_data = solve_steady(other, data, tol=1e-10)
+    assert by_data.iterations == by_state.iterations > 0
+    np.testing.assert_array_equal(by_data.unknowns, by_state.unknowns)
+    # steady already: no Jacobian is taken
+    again = solve_steady(other, np.asarray(by_data.data), tol=1e-8)
+    assert (again.iterations, again.jacobians) == (0, 0)
+    with pytest.raises(ValueError, match=r"state must hold 3 fields of \d+ cells"):
+        solve_steady(other, data[:, :-1])
+
+
+def test_a_user_pde_refuses_a_start_given_as_an_array(user_pde_solutions):
+    pde = user_pde_solutions[32].problem.pde
+    with pytest.raises(ValueError, match="state as an array needs a PDE with state_from_arrays"):
+        solve_steady(pde, np.zeros(8))
+
+
 def test_a_failing_coarse_grid_falls_back_to_finer_ones():
     """The coarsest grid's cold solve fails (max_iter too small for it alone): refine
     starts on the next grid, and the answer is the one-grid answer."""
