@@ -213,7 +213,8 @@ def cmd_table(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    """The paper's comparison: all families in the default Couette cell, figures and tables."""
+    """The paper's comparison: all families in the default Couette cell, figures and tables
+    (the solves in sweep stores under ``OUT/sweeps``)."""
     from .analysis.comparison import ComparisonSetup, run_comparison
     from .analysis.report import summary_text, write_report
 
@@ -224,7 +225,8 @@ def cmd_compare(args) -> int:
           f"fill {setup.fill:g} or pressure {setup.pressure:g} Pa, "
           f"{len(setup.speeds)} wall speeds {min(setup.speeds):g}..{max(setup.speeds):g} m/s, "
           f"{setup.cells} cells", flush=True)
-    result = run_comparison(setup, progress=not args.no_progress)
+    result = run_comparison(setup, progress=not args.no_progress, stores=args.out / "sweeps",
+                            resume=args.resume)
     print(summary_text(result))
     for path in write_report(result, args.out):
         print(f"wrote {path}")
@@ -295,6 +297,10 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", type=Path, default=Path("granpde-output"),
                          help="output folder (default: granpde-output)")
     compare.add_argument("--quick", action="store_true", help="4 speeds, 60 cells")
+    compare.add_argument("--resume", action="store_true",
+                         help="finish the sweep stores of an earlier run in OUT/sweeps (with "
+                         "the same options) instead of solving anew; a finished run is "
+                         "redrawn from them")
     compare.add_argument("--no-progress", action="store_true", help="no progress bar")
     compare.set_defaults(func=cmd_compare)
     add_bench_parser(sub)

@@ -292,7 +292,14 @@ def test_sigint_to_a_running_compare(tmp_path):
                     "comparison cell",  # printed (and flushed) before the comparison runs
                     lambda: time.sleep(1.0))  # into the first solves (numba compiling)
     assert err == "granpde: interrupted\n"
-    assert files(out) == []  # no figure, table or temporary file
+    # no figure, table or temporary file: only the sweep stores, which --resume finishes
+    assert files(out) in ([], ["sweeps"])
+    for path in out.rglob("*"):
+        if path.is_file():
+            part = path.relative_to(out).parts
+            assert part[0] == "sweeps", path
+            assert part[1].endswith(".sweep"), path
+            assert part[2:] == ("granpde-sweep.json",) or part[2] == "records", path
 
 
 #: a real ``granpde solve`` whose JSON writer stops in the middle (temporary file written,

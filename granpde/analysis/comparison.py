@@ -4,23 +4,26 @@
 for every family, over a sweep of wall speeds, with fill and pressure
 confinement and with no-slip and Johnson-Jackson walls, and judges each
 family against the verified experimental facts (:mod:`granpde.experiments`).
-Figures and tables are made by :mod:`granpde.analysis.report`; what the
-comparison solves and how to read it: :ref:`user-compare`.
+Each case is a sweep (:mod:`granpde.sweep`): its solves go into a store, and the
+summaries and figures read the store (:mod:`granpde.sweep.solutions`), so a finished
+comparison is redrawn from its stores without solving again. Figures and tables are
+made by :mod:`granpde.analysis.report`; what the comparison solves and how to read it:
+:ref:`user-compare`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+import shutil
+import tempfile
 from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
 from .. import experiments, models
 from ..scenes.couette import Couette, Wall
-from ..solvers.mu_i_couette import MuICouetteError
-from ..solvers.steady import SteadyStateError
 from . import regimes
-from .couette import solve_couette
 
 FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
 CONFINEMENTS = ("fill", "pressure")
@@ -84,11 +87,10 @@ class ComparisonSetup:
         return [(f, c, w) for f in self.families for c in CONFINEMENTS for w in WALLS
                 if not (f == "mu_i" and w != "no_slip")]
 
-    def sweep_order(self) -> list[float]:
-        """Speeds from the reference outwards, so each solve warm-starts from a neighbour."""
-        speeds = sorted(self.speeds)
-        ref = int(np.argmin(np.abs(np.log(np.array(speeds) / self.reference_speed))))
-        return speeds[ref:] + speeds[:ref][::-1]
+    def start_speed(self) -> float:
+        """The speed nearest the reference, where each case's continuation starts."""
+        speeds = np.array(self.speeds)
+        return float(speeds[np.argmin(np.abs(np.log(speeds / self.reference_speed)))])
 
     def describe(self) -> dict:
         out = asdict(self)
@@ -147,54 +149,71 @@ class Sweep:
         return v, np.array([self.solutions[s].shear_stress_inner for s in v])
 
 
-def run_sweep(setup: ComparisonSetup, family: str, confinement: str, walls: str,
-              tick: Callable[[], None] = lambda: None) -> Sweep:
-    """Solve one case at every speed, warm-starting along :meth:`ComparisonSetup.sweep_order`.
+def case_sweep(setup: ComparisonSetup, family: str, confinement: str, walls: str):
+    """The sweep of one (family, confinement, walls) case: its scene at every speed of
+    ``setup``, one continuation chain from the reference speed up, then from it down (a
+    :class:`~granpde.sweep.spec.SweepSpec`, solved in this process)."""
+    from .. import io
+    from ..sweep import spec
 
-    A speed that fails from its neighbour is approached through up to
-    ``_HALVINGS`` intermediate (geometric-mean) speeds before it counts as failed.
-    """
-    sweep = Sweep(family, confinement, walls)
-    for speed in setup.sweep_order():
-        near = min(sweep.solutions, key=lambda v: abs(np.log(v / speed)), default=None)
-        previous = None if near is None else sweep.solutions[near]
-        sol, error = _solve(setup, family, confinement, walls, speed, previous, near)
-        if sol is None:
-            sweep.failures[speed] = error
+    material = {"diameter": setup.diameter, "density": setup.density}
+    if family in models.KINETIC_FAMILIES:
+        material["restitution"] = setup.restitution
+    base = {
+        "scene": {"kind": "couette", "name": f"comparison {family} {confinement} {walls}"},
+        "geometry": {"r_inner": setup.r_inner, "r_outer": setup.r_outer},
+        "drive": {"wall_speed": setup.reference_speed},
+        "material": material,
+        "confinement": {"fill": setup.fill} if confinement == "fill" else
+                       {"pressure": setup.pressure},
+        "model": {"family": family},
+        "numerics": {"cells": setup.cells},
+    }
+    if walls == "johnson_jackson":
+        base["walls"] = {"inner": {"slip": "johnson_jackson", "temperature": "johnson_jackson",
+                                   "specularity": setup.specularity,
+                                   "wall_restitution": setup.wall_restitution}}
+    text = io.dump_toml({"chain": "drive.wall_speed", "start": setup.start_speed(),
+                         "executor": "serial", "base": base})
+    text += f"\n[[axis]]\nkey = \"drive.wall_speed\"\nvalues = {sorted(setup.speeds)!r}\n"
+    return spec.parse(text, name=f"{family}-{confinement}-{walls}")
+
+
+def store_name(case: tuple[str, str, str]) -> str:
+    """The store of a case in a comparison's folder of stores."""
+    return "-".join(case) + ".sweep"
+
+
+def solve_case(setup: ComparisonSetup, case: tuple[str, str, str], stores, *,
+               resume: bool = False) -> Path:
+    """Solve one case into its store in the folder ``stores`` (``resume``: finish the
+    store a run with the same setup left; else a store there is replaced)."""
+    from ..sweep import sweep
+
+    path = Path(stores) / store_name(case)
+    if path.exists() and not resume:
+        shutil.rmtree(path)
+    sweep(case_sweep(setup, *case), path, resume=path.exists(), progress=False)
+    return path
+
+
+def sweep_from_store(path, family: str, confinement: str, walls: str) -> Sweep:
+    """The :class:`Sweep` of a case from its store: solved speeds as stored solutions
+    (:mod:`granpde.sweep.solutions`), failed and refused ones with their reasons."""
+    from ..sweep.solutions import stored_points
+    from ..sweep.store import StoreError
+
+    out = Sweep(family, confinement, walls)
+    for point in stored_points(path):
+        speed = float(point.assignment["drive.wall_speed"])
+        if point.status == "solved":
+            out.solutions[speed] = point.solution
+        elif point.status in FAILURE_KINDS:
+            out.failures[speed] = Failure(point.status, point.reason)
         else:
-            sweep.solutions[speed] = sol
-        tick()
-    return sweep
-
-
-_HALVINGS = 3
-
-
-def _failure(err: Exception) -> Failure:
-    return Failure("refused" if isinstance(err, MuICouetteError) else "failed", str(err))
-
-
-def _solve(setup, family, confinement, walls, speed, previous, previous_speed):
-    """(solution, None) or (None, the :class:`Failure` of the last attempt)."""
-    scene = setup.scene(family, speed, confinement, walls)
-    try:
-        return solve_couette(scene, initial=previous), None
-    except (SteadyStateError, MuICouetteError) as err:
-        error = _failure(err)
-    if previous is None:
-        return None, error
-    path = np.geomspace(previous_speed, speed, 2 + 2**_HALVINGS - 1)[1:]
-    state = previous
-    try:
-        for v in path:
-            state = solve_couette(setup.scene(family, float(v), confinement, walls),
-                                  initial=state)
-    except (SteadyStateError, MuICouetteError) as err:
-        try:
-            return solve_couette(scene), None
-        except (SteadyStateError, MuICouetteError):
-            return None, _failure(err)
-    return state, None
+            msg = f"store {str(path)!r} has unsolved points: finish it with resume"
+            raise StoreError(msg)
+    return out
 
 
 @dataclass
@@ -313,19 +332,44 @@ def summarize(setup: ComparisonSetup, sweeps: dict) -> tuple[dict, list[dict]]:
     return summaries, wall_table
 
 
-def run_comparison(setup: ComparisonSetup | None = None, *, progress: bool = True
-                   ) -> ComparisonResult:
-    """Solve every case of ``setup`` and summarise (figures: :mod:`granpde.report`)."""
+def run_sweep(setup: ComparisonSetup, family: str, confinement: str, walls: str, *,
+              stores=None, resume: bool = False) -> Sweep:
+    """Solve one case over the speeds of ``setup`` and read it back as a :class:`Sweep`
+    (its store in the folder ``stores``; default a temporary folder, removed)."""
+    case = (family, confinement, walls)
+    with contextlib.ExitStack() as stack:
+        if stores is None:
+            stores = stack.enter_context(tempfile.TemporaryDirectory(prefix="granpde-case-"))
+        Path(stores).mkdir(parents=True, exist_ok=True)
+        return sweep_from_store(solve_case(setup, case, stores, resume=resume), *case)
+
+
+def run_comparison(setup: ComparisonSetup | None = None, *, progress: bool = True,
+                   stores=None, resume: bool = False) -> ComparisonResult:
+    """Solve every case of ``setup`` into sweep stores and summarise them (figures:
+    :mod:`granpde.analysis.report`).
+
+    Args:
+        setup: the cell and the cases (default :class:`ComparisonSetup()`).
+        progress: a progress bar over the cases.
+        stores: folder of the cases' stores (``granpde compare`` keeps them in
+            ``OUT/sweeps``); default a temporary folder, removed afterwards.
+        resume: finish the stores a run with the same setup left (all solved: nothing
+            is solved again, the result is read from them) instead of replacing them.
+    """
     from tqdm.auto import tqdm
 
     setup = setup or ComparisonSetup()
     cases = setup.cases()
-    bar = tqdm(total=len(cases) * len(setup.speeds), disable=not progress, unit="solve",
-               desc="comparison")
-    sweeps = {}
-    for case in cases:
-        bar.set_postfix_str("/".join(case))
-        sweeps[case] = run_sweep(setup, *case, tick=lambda: bar.update())
-    bar.close()
+    with contextlib.ExitStack() as stack:
+        if stores is None:
+            stores = stack.enter_context(tempfile.TemporaryDirectory(prefix="granpde-compare-"))
+        bar = stack.enter_context(tqdm(total=len(cases), disable=not progress, unit="case",
+                                       desc="comparison"))
+        sweeps = {}
+        for case in cases:
+            bar.set_postfix_str("/".join(case))
+            sweeps[case] = run_sweep(setup, *case, stores=stores, resume=resume)
+            bar.update()
     summaries, wall_table = summarize(setup, sweeps)
     return ComparisonResult(setup, sweeps, summaries, wall_table)

@@ -88,24 +88,34 @@ class PointSolver:
 
     def records(self, chain: list[int], done: dict[int, Record]) -> Iterator[Record]:
         """The records of the points of ``chain`` not in ``done`` (whose solved records
-        warm-start their successors), in chain order."""
-        history: list[tuple[dict, object, np.ndarray]] = []  # (assignment, scene, fields)
-        fold = None
-        for flat in chain:
+        warm-start their successors): from the spec's start to the end of the chain, then
+        from the start back to its beginning."""
+        k = self.spec.start
+        first = yield from self._leg(chain[k:], done, [])
+        yield from self._leg(chain[:k][::-1], done, first)
+
+    def _leg(self, points: list[int], done: dict[int, Record], history: list):
+        """Records of one leg, each point warm-started from the last solved ones (the
+        ``history`` of (assignment, scene, fields)); returns the history of its first
+        point (where the other leg starts)."""
+        fold, first = None, []
+        for n, flat in enumerate(points):
             assignment = self.point(flat)
             if flat in done:
                 rec = done[flat]
-                if rec.status == "solved":
+                if rec.status == "solved" and all(k in rec.profiles for k in WARM_FIELDS):
                     scene, _ = self.scene(assignment)
                     fields = np.array([rec.profiles[k] for k in WARM_FIELDS])
                     history = [*history[-1:], (assignment, scene, fields)]
-                fold = (rec.scalars or {}).get("fold", fold)
-                continue
-            rec, solved = self._solve(flat, assignment, history, fold)
-            if solved is not None:
-                history = [*history[-1:], solved]
+            else:
+                rec, solved = self._solve(flat, assignment, history, fold)
+                if solved is not None:
+                    history = [*history[-1:], solved]
+                yield rec
             fold = (rec.scalars or {}).get("fold", fold)
-            yield rec
+            if n == 0 and rec.status == "solved":
+                first = history[-1:]
+        return first
 
     def _solve(self, flat, assignment, history, fold):
         try:
@@ -117,6 +127,8 @@ class PointSolver:
             return self._fold_record(flat, fold), None
         try:
             sol, how, fold_at = self._advance(scene, options, assignment, history)
+        except MuICouetteError as err:  # the model has no steady state here
+            return Record(flat, "refused", str(err)), None
         except FAILURES as err:
             return Record(flat, "failed", str(err)), None
         except ValueError as err:  # options the scene does not allow (e.g. order 4 with friction)

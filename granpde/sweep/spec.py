@@ -16,7 +16,9 @@ per dimension::
 The axes span a product, the last one varying fastest. An axis with
 ``[[axis.zip]]`` tables varies further keys with it, value for value (a zip:
 one dimension, several coordinates). Continuation chains run along the last
-axis, or along ``chain = "key"``. Every problem is reported as a
+axis, or along ``chain = "key"``, from its first value, or from ``start = value`` (one
+of the chain axis's values) to the end and then from it back to the beginning (the
+robust middle of a range first). Every problem is reported as a
 :class:`~granpde.io.SceneError` naming the key.
 """
 
@@ -31,8 +33,8 @@ import numpy as np
 
 from .. import io
 
-TOP_KEYS = {"base", "axis", "chain", "executor", "workers", "scheduler", "max_halvings",
-            "arclength"}
+TOP_KEYS = {"base", "axis", "chain", "start", "executor", "workers", "scheduler",
+            "max_halvings", "arclength"}
 AXIS_KEYS = {"key", "values", "range", "spacing", "zip"}
 ZIP_KEYS = {"key", "values", "range", "spacing"}
 EXECUTORS = ("local", "dask", "serial")
@@ -81,6 +83,8 @@ class SweepSpec:
     max_halvings: int = 4
     arclength: dict = field(default_factory=lambda: {"enabled": True, "steps": 200,
                                                      "step": 0.05})
+    #: index on the chain axis where every chain starts (then runs outward both ways)
+    start: int = 0
     text: str = ""
     base_text: str = ""
 
@@ -183,8 +187,9 @@ def parse(text: str, *, where: str | Path = ".", name: str = "sweep") -> SweepSp
     if twice:
         msg = f"axis key {twice[0]!r} appears on more than one axis"
         raise io.SceneError(msg)
-    spec = SweepSpec(base, axes, _chain(data, axes), *_run_options(data),
-                     arclength=_arclength(data), text=text, base_text=base_text)
+    chain = _chain(data, axes)
+    spec = SweepSpec(base, axes, chain, *_run_options(data), arclength=_arclength(data),
+                     start=_start(data, axes[chain]), text=text, base_text=base_text)
     _check_points(spec)
     return spec
 
@@ -294,6 +299,24 @@ def _chain(data: dict, axes: tuple[Axis, ...]) -> int:
         msg = f"chain must be the key of an axis ({', '.join(keys)}), got {data['chain']!r}"
         raise io.SceneError(msg)
     return keys.index(data["chain"])
+
+
+def _start(data: dict, axis: Axis) -> int:
+    """Index of ``start`` on the chain axis (a value of it, to 1e-9 relative)."""
+    if "start" not in data:
+        return 0
+    value = data["start"]
+    for i, v in enumerate(axis.values):
+        if v == value or (_number(v) and _number(value)
+                          and math.isclose(v, value, rel_tol=1e-9, abs_tol=0.0)):
+            return i
+    shown = ", ".join(f"{v:g}" if _number(v) else repr(v) for v in axis.values)
+    msg = f"start must be a value of the chain axis {axis.key} ({shown}), got {value!r}"
+    raise io.SceneError(msg)
+
+
+def _number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def _run_options(data: dict) -> tuple:

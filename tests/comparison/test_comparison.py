@@ -12,16 +12,25 @@ import numpy as np
 import pytest
 
 from granpde.analysis import regimes
-from granpde.analysis.comparison import ComparisonSetup, run_comparison, run_sweep
+from granpde.analysis.comparison import (
+    ComparisonSetup,
+    case_sweep,
+    run_comparison,
+    run_sweep,
+    store_name,
+)
 from granpde.analysis.report import summary_text, write_report
+from granpde.io import couette_from_dict
+from granpde.sweep import store
 
 SETUP = ComparisonSetup(speeds=(0.03, 0.1, 1.0, 3.0), cells=48)
 
 
 @pytest.fixture(scope="module")
-def sweeps():
+def sweeps(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("stores")
     cases = [(f, c) for f in SETUP.families for c in ("fill", "pressure")]
-    return {case: run_sweep(SETUP, *case, "no_slip") for case in cases}
+    return {case: run_sweep(SETUP, *case, "no_slip", stores=folder) for case in cases}
 
 
 def exponent(sweep, speeds=None):
@@ -105,3 +114,46 @@ def test_report_files_and_verdicts(tmp_path):
     text = summary_text(result)
     assert "divergence" in text
     assert "fact 5" in text
+
+
+def test_each_case_sweep_holds_the_setups_scenes():
+    for case in SETUP.cases():
+        spec = case_sweep(SETUP, *case)
+        assert spec.axes[spec.chain].values == tuple(sorted(SETUP.speeds))
+        assert spec.axes[spec.chain].values[spec.start] == SETUP.reference_speed
+        for i, speed in enumerate(spec.axes[0].values):
+            scene, _ = couette_from_dict(spec.scene_dict((i,)))
+            assert scene == SETUP.scene(case[0], speed, case[1], case[2]), case
+
+
+def test_a_finished_comparison_is_read_from_its_stores_without_solving(tmp_path):
+    setup = ComparisonSetup(speeds=(0.3, 1.0, 3.0), cells=32, families=("ktgf", "mu_i"))
+    first = run_comparison(setup, progress=False, stores=tmp_path)
+    logs = sorted(p.name for p in tmp_path.glob("*.sweep/records/*.log"))
+    assert len(logs) == len(setup.cases())
+    again = run_comparison(setup, progress=False, stores=tmp_path, resume=True)
+    assert sorted(p.name for p in tmp_path.glob("*.sweep/records/*.log")) == logs
+    assert again.summaries == first.summaries
+    assert again.wall_table == first.wall_table
+    # without resume the stores are replaced, and the results are the same again
+    fresh = run_comparison(setup, progress=False, stores=tmp_path)
+    assert fresh.summaries == first.summaries
+    # a store of another setup is refused, naming it
+    other = ComparisonSetup(speeds=(0.3, 1.0), cells=32, families=("ktgf",))
+    with pytest.raises(store.StoreError, match=store_name(("ktgf", "fill", "no_slip"))):
+        run_comparison(other, progress=False, stores=tmp_path, resume=True)
+
+
+def test_compare_resume_refuses_the_stores_of_another_run(tmp_path, capsys):
+    from granpde import cli
+    from granpde.bench.sweeps import product
+
+    stores = tmp_path / "out" / "sweeps"
+    stores.mkdir(parents=True)
+    store.create(stores / store_name(("ktgf", "fill", "no_slip")), product(2, 2, cells=16))
+    assert cli.main(["compare", "--quick", "--resume", "--no-progress",
+                     "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert err.startswith("granpde: "), err
+    assert "holds another sweep" in err

@@ -135,3 +135,47 @@ values = [0.64, 0.58, 0.62]
     assert ds.reason.values[0, 1].startswith("cold (the previous solution does not fit")
     assert ds.reason.values[1, 2].startswith("cold (the previous solution does not fit")
     assert ds.reason.values[0, 2] == "warm"  # nu_max 0.62 from the solution at 0.58
+
+
+STARTED = 'start = 2.0\n' + SWEEP.replace("[0.5, 4.0, 4]", "[0.5, 4.0, 7]")
+
+
+def test_chains_from_a_start_run_out_both_ways_and_match_a_chain_from_the_first_value(
+        tmp_path):
+    spec = sweep_spec.parse(STARTED)
+    assert spec.axes[spec.chain].values[spec.start] == pytest.approx(2.0, rel=1e-12)
+    solver = PointSolver(spec)
+    chain = chains(spec)[0]
+    order = [rec.index for rec in solver.records(chain, {})]
+    k = spec.start
+    assert order == chain[k:] + chain[:k][::-1]
+    started = sweep(spec, tmp_path / "started", executor="serial", progress=False)
+    plain = sweep(sweep_spec.parse(STARTED.replace("start = 2.0\n", "")), tmp_path / "plain",
+                  executor="serial", progress=False)
+    assert (started.status.values == "solved").all()
+    for name in ("shear_stress_inner", "torque_per_height", "u_theta", "temperature", "nu"):
+        np.testing.assert_allclose(started[name].values, plain[name].values, rtol=1e-6,
+                                   err_msg=name)
+
+
+def test_a_chain_cut_in_its_second_leg_resumes_bit_for_bit(tmp_path):
+    spec = sweep_spec.parse(STARTED)
+    reference = sweep(spec, tmp_path / "ref", executor="serial", progress=False)
+    path = store.create(tmp_path / "cut", spec)
+    solver = PointSolver(spec)
+    first_leg = len(spec.axes[spec.chain].values) - spec.start
+    for n, chain in enumerate(chains(spec)):  # cut one point into the second leg
+        with store.Writer(path, n) as w:
+            for k, rec in enumerate(solver.records(chain, {})):
+                if k == first_leg + 1:
+                    break
+                w.append(rec)
+    assert len(store.records(path)) == 2 * (first_leg + 1)
+    resumed = sweep(spec, path, resume=True, executor="serial", progress=False)
+    assert_same_results(reference, resumed)
+
+
+def test_a_start_off_the_chain_axis_is_refused_naming_its_values():
+    with pytest.raises(ValueError, match=r"start must be a value of the chain axis "
+                                         r"drive.wall_speed \(0.5, 0.707107, 1,"):
+        sweep_spec.parse(STARTED.replace("start = 2.0", "start = 2.5"))
