@@ -43,7 +43,9 @@ root_doc = "index"
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 autodoc_typehints_format = "short"
-autodoc_default_options = {"members": True, "show-inheritance": False}
+# no default "members": with one, Sphinx replaces the member lists that directives give
+# (every automodule of docs/api says :members: or :no-members:)
+autodoc_default_options = {"show-inheritance": False}
 napoleon_google_docstring = True
 napoleon_numpy_docstring = False
 napoleon_use_rtype = False

@@ -59,6 +59,27 @@ def _plain_bars(app, what, name, obj, options, lines: list[str]) -> None:
     lines[:] = [escape_bars(line) for line in lines]
 
 
+#: the docstrings of data and attributes before napoleon read them, by name
+_ORIGINAL: dict[str, list[str]] = {}
+
+
+def _keep_original(app, what, name, obj, options, lines: list[str]) -> None:
+    if what in ("data", "attribute") and lines:
+        _ORIGINAL[name] = list(lines)
+
+
+def _no_prose_type(app, what, name, obj, options, lines: list[str]) -> None:
+    """Undo napoleon's reading of a data comment whose first line has a colon (``#: the
+    code of a user's closure: kernels call ...``) as ``type: description``: the words
+    before the colon are prose, not a type."""
+    original = _ORIGINAL.pop(name, None)
+    if original is None or not lines or not lines[-1].startswith(":type: "):
+        return
+    prose = lines[-1].removeprefix(":type: ").strip()
+    if original[0].strip().startswith(prose + ":"):
+        lines[:] = [escape_bars(line) for line in original]
+
+
 def _closures(family: str) -> list:
     from granpde.closures import BULK_LUN, REGISTRIES
 
@@ -72,8 +93,10 @@ def _closures(family: str) -> list:
 
 def _validity(closure) -> str:
     low, high = closure.nu_range
-    if closure.family in ("frictional_viscosity", "mu_i"):
-        return "any shear rate" if closure.family == "frictional_viscosity" else "I ≥ 0"
+    rate_like = {"frictional_viscosity": "any shear rate", "mu_i": "I ≥ 0",
+                 "nonlocal_fluidity": "any stress ratio μ ≥ 0"}
+    if closure.family in rate_like:
+        return rate_like[closure.family]
     top = r":math:`\nu_{\max}` (the model's packing limit)" if high is None else f"{high:g}"
     return f":math:`{low:g} \\le \\nu <` {top}"
 
@@ -198,4 +221,6 @@ def setup(app):
     app.add_directive("granpde-thresholds", ThresholdsDirective)
     app.connect("source-read", _gallery_image)
     app.connect("autodoc-process-docstring", _plain_bars)
+    app.connect("autodoc-process-docstring", _keep_original, priority=400)  # before napoleon
+    app.connect("autodoc-process-docstring", _no_prose_type, priority=600)  # after it
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
