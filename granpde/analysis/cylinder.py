@@ -14,6 +14,7 @@ from ..scenes.cylinder import CellWall, Cylinder, Patch
 from ..solvers.continuation import NEWTON_DTAU, WARM_DTAU, homotopy
 from ..solvers.sequencing import interpolate_grid, refine_grid
 from ..solvers.steady import SteadyResult, solve_steady
+from ..solvers.transforms import Transforms
 
 #: coarsest grid (cells per direction) of the grid sequencing of cold solves
 COARSEST = 8
@@ -123,7 +124,8 @@ class CylinderSolution:
             "r": self.r, "z": self.z,
             "u_theta": self.u_theta, "omega": self.omega, "nu": self.nu,
             "pressure": self.pressure, "temperature": self.temperature,
-            "fluidity": self.fluidity, "shear_rate": self.shear_rate, "inertial_number": self.inertial_number,
+            "fluidity": self.fluidity, "shear_rate": self.shear_rate,
+            "inertial_number": self.inertial_number,
             "torque": self.torque, "torque_imbalance": self.torque_imbalance,
             "residual": self.result.residual, "stalled": self.result.stalled,
             "iterations": self.result.iterations, "seconds": self.result.seconds,
@@ -235,7 +237,7 @@ def _warm_unknowns(initial: CylinderSolution, pde: CylinderPDE) -> np.ndarray:
         x[1] *= ratio**2
     elif initial.fluidity is not None:
         x[1] *= ratio  # g = shear rate / mu
-    prob_y = initial.result.problem.transforms.to_y(x)
+    prob_y = Transforms(pde.steady_spec()).to_y(x)  # this scene's speed scale
     if initial.scene.shape == pde.scene.shape:
         return prob_y
     return interpolate_grid(prob_y, (initial.r, initial.z), (pde.r, pde.z))

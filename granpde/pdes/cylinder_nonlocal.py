@@ -43,8 +43,8 @@ from .cylinder_common import (
     AXIS,
     MODEL,
     NC,
-    PARAMS,
     NO_SLIP,
+    PARAMS,
     boundary_faces,
     cell_rates,
     momentum_rates,
@@ -171,7 +171,7 @@ def fluxes(data, fr, fz, mu, p, a, b, c):
     """Fill the face rows :data:`ROWS` (r-faces ``fr`` (4, N_r + 1, N_z), z-faces ``fz``
     (4, N_r, N_z + 1); the fluidity flux r (A d)^2 dg/dr and (A d)^2 dg/dz, positive along
     +r and +z) and the cells' stress ratio ``mu`` and pressure ``p``."""
-    nr, nz, hr, hz, r_c, r_f = unpack(a, b)
+    nr, nz, hr, hz, _, r_f = unpack(a, b)
     rho, d = b[4], b[5]
     model = b[MODEL:]
     coop = (core.closure_parameters(model, core.NONLOCAL_FLUIDITY)[2] * d) ** 2
@@ -309,9 +309,9 @@ class NonlocalCylinderPDE(CylinderPDE):
         mu_s = s.model["nonlocal_fluidity"].par[0]
         return np.array([u.ravel(), (rate / mu_s).ravel()])
 
-    def improve_guess(self, data: np.ndarray) -> np.ndarray:
-        """``data`` with velocity and fluidity made to fit each other
-        (:func:`~.cylinder_nonlocal_guess.alternate`)."""
+    def improve_guess(self, data: np.ndarray) -> np.ndarray | None:
+        """``data`` with velocity and fluidity made to fit each other, or None where that
+        is no better (:func:`~.cylinder_nonlocal_guess.alternate`)."""
         from .cylinder_nonlocal_guess import alternate
 
         return alternate(self, data)

@@ -129,12 +129,24 @@ def fluidity_at_stress(pde, data) -> np.ndarray:
     return np.maximum(op.solve(), SMALLEST * s.speed_scale / s.gap)
 
 
-def alternate(pde, data, sweeps: int = 3) -> np.ndarray:
+def alternate(pde, data, sweeps: int = 3) -> np.ndarray | None:
     """``sweeps`` alternations of :func:`velocity_at_fluidity` and
-    :func:`fluidity_at_stress` from ``data`` (fields, cells), ending with the velocity."""
+    :func:`fluidity_at_stress` from ``data`` (fields, cells), ending with the velocity;
+    None where that does not lower the :func:`misfit` (the alternation need not converge:
+    near a steady state at another speed, where g and g_loc differ in the flowing zone,
+    it can overshoot into a rigid state)."""
     out = np.array(data, dtype=float).reshape(2, -1)
     out[0] = velocity_at_fluidity(pde, out).ravel()
     for _ in range(sweeps):
         out[1] = fluidity_at_stress(pde, out).ravel()
         out[0] = velocity_at_fluidity(pde, out).ravel()
-    return out
+    return out if misfit(pde, out) < misfit(pde, data) else None
+
+
+def misfit(pde, data) -> float:
+    """The largest rate of ``data`` in the steady solver's units: du/dt over V, and
+    d(log g)/dt, times the PDE's time scale (NaN counts as infinite)."""
+    x = np.asarray(data, dtype=float).reshape(2, -1)
+    rates = pde.rates(x)
+    worst = max(np.abs(rates[0]).max() / pde.scene.speed_scale, np.abs(rates[1] / x[1]).max())
+    return float(worst * pde.time_scale) if np.isfinite(worst) else np.inf

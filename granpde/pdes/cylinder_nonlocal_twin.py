@@ -7,11 +7,13 @@ z-faces. Pointwise physics comes from :mod:`granpde.core`.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from .. import core
-from .cylinder_nonlocal import REST
 from .cylinder_common import AXIS, NC, NO_SLIP
+from .cylinder_nonlocal import REST
 
 
 def sides(pde):
@@ -21,7 +23,7 @@ def sides(pde):
     table = pde.walls[:NC * n].reshape(n, NC)
     codes = pde.walls[NC * n:]
     cuts = np.cumsum([0, nz, nz, nr, nr])
-    return [(table[a:b], codes[a:b]) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    return [(table[a:b], codes[a:b]) for a, b in itertools.pairwise(cuts)]
 
 
 def nonlocal_rates(pde, u, g):
