@@ -1,5 +1,6 @@
-"""Figures of an (r, z) solution: maps of omega / Omega, T, nu and the inertial number with
-the shear band (the 10 % and 90 % contours of omega / Omega), and the surface profile."""
+"""Figures of an (r, z) solution: maps of omega / Omega, T, nu (the nonlocal family: its
+fluidity g) and the inertial number with the shear band (the 10 % and 90 % contours of
+omega / Omega), and the surface profile."""
 
 from __future__ import annotations
 
@@ -26,7 +27,11 @@ def plot_cylinder(sol, path=None):
     maps = [(ratio, r"$\omega/\Omega$", None)]
     if sol.temperature is not None:
         maps.append((sol.temperature, r"$T$ [m$^2$/s$^2$]", "log"))
-    maps += [(sol.nu, r"$\nu$", None), (np.maximum(sol.inertial_number, 1e-300), r"$I$", "log")]
+    if sol.fluidity is not None:  # its packing is uniform: the fluidity instead of nu
+        maps.append((sol.fluidity, r"$g$ [1/s]", "log"))
+    else:
+        maps.append((sol.nu, r"$\nu$", None))
+    maps.append((np.maximum(sol.inertial_number, 1e-300), r"$I$", "log"))
     fig, axes = plt.subplots(1, len(maps) + 1, figsize=(3.6 * (len(maps) + 1), 3.4),
                              constrained_layout=True)
     for ax, (field, label, scale) in zip(axes, maps, strict=False):

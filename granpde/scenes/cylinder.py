@@ -32,6 +32,8 @@ SIDES = ("inner", "outer", "bottom", "top")
 #: wall conditions of the nonlocal family's fluidity: no flux (Henann and Kamrin's) or the
 #: wall cell's local fluidity at the wall
 FLUIDITY_CONDITIONS = ("zero_flux", "local")
+#: the families that use the scene's shear_rate_reg
+REGULARISED = ("mu_i", "nonlocal")
 #: smallest number of cells in each direction (wall values extrapolate over two cells)
 MIN_CELLS = 4
 
@@ -116,9 +118,11 @@ class Cylinder:
         gravity: g along -z [m/s^2] (0 allowed).
         cells_r, cells_z: grid cells in r and z.
         fraction: solids fraction of the hydrostatic pressure of the mu(I) and Newtonian
-            families (default: the model's nu_max).
-        shear_rate_reg: regularisation of the mu(I) viscosity [1/s] (default 1e-3 of
-            the drive's shear rate, speed_scale / gap).
+            families (default: the model's nu_max; the nonlocal family's is its model's
+            packing_fraction, not given here).
+        shear_rate_reg: regularisation of the mu(I) viscosity, and the nonlocal flow
+            rule's fluidity floor g_min (viscosity p / (g + g_min)) [1/s] (default 1e-3
+            of the drive's shear rate, speed_scale / gap).
         radial_mobility: the dimensionless mobility of the solids' column flux (kinetic
             families; sets only how fast the column relaxes, not the steady state).
         kind: the builder that made it (for the record).
@@ -166,6 +170,10 @@ class Cylinder:
             if not isinstance(n, int) or isinstance(n, bool) or n < MIN_CELLS:
                 msg = f"{name} must be an integer >= {MIN_CELLS}, got {n!r}"
                 raise ValueError(msg)
+        if self.fraction is not None and self.model.family == "nonlocal":
+            msg = ("fraction does not apply to the nonlocal family: its packing is uniform, "
+                   "the model's packing_fraction")
+            raise ValueError(msg)
         if self.fraction is not None:
             frac = check_scalar("fraction", self.fraction)
             check_range("fraction", frac, 0.0, self.model.nu_max, low_open=True)
@@ -289,7 +297,8 @@ class Cylinder:
 
     @property
     def regularisation(self) -> float:
-        """The mu(I) viscosity's regularisation shear rate [1/s]."""
+        """The mu(I) viscosity's regularisation shear rate, the nonlocal fluidity floor
+        [1/s]."""
         if self.shear_rate_reg is not None:
             return self.shear_rate_reg
         return 1e-3 * self.speed_scale / self.gap
@@ -315,7 +324,8 @@ class Cylinder:
             "height": self.height, "diameter": self.diameter, "density": self.density,
             "gravity": self.gravity, "p_top": self.p_top, "cells_r": self.cells_r,
             "cells_z": self.cells_z, "fraction": self.hydrostatic_fraction,
-            "shear_rate_reg": self.regularisation if self.model.family == "mu_i" else None,
+            "shear_rate_reg": self.regularisation if self.model.family in REGULARISED
+            else None,
             "radial_mobility": self.radial_mobility,
             "patches": {p.label: p.describe() for p in self.patches},
             "lid": self.lid_validity(), "model": self.model.describe(),

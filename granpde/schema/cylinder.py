@@ -8,7 +8,7 @@ import inspect
 from .. import models
 from .._checks import MAX_ITER, MAX_TOL, MIN_TOL
 from ..scenes.couette import MAX_RADIUS, MAX_SPEED, TEMPERATURE_CONDITIONS
-from ..scenes.cylinder import MIN_CELLS, CellWall
+from ..scenes.cylinder import FLUIDITY_CONDITIONS, MIN_CELLS, CellWall
 from ..solvers.steady import solve_steady
 from .types import (
     BOOLEAN,
@@ -27,8 +27,10 @@ from .types import (
 KINETIC = models.KINETIC_FAMILIES
 #: the families without a granular temperature: their walls stick or slip freely
 VISCOUS = ("mu_i", "newtonian")
+#: the families with a fluidity field
+FLUIDITY = ("nonlocal",)
 #: the families of the (r, z) cells
-FAMILIES = (*KINETIC, *VISCOUS)
+FAMILIES = (*KINETIC, *VISCOUS, *FLUIDITY)
 #: most cells along r or z of a scene file
 MAX_CELLS_2D = 1024
 _RESTITUTION = inspect.signature(models.ktgf).parameters["restitution"].default
@@ -86,7 +88,9 @@ def _wall(side: str) -> Section:
         Key("slip", STRING, "no slip, Johnson-Jackson partial slip or frictionless (zero "
             "shear stress)", choices=CellWall.SLIPS, families=KINETIC),
         Key("frictionless", BOOLEAN, "zero shear stress (false: no slip)",
-            families=VISCOUS, example=True),
+            families=(*VISCOUS, *FLUIDITY), example=True),
+        Key("fluidity", STRING, "fluidity condition: zero flux or the local fluidity at the "
+            "wall", default="zero_flux", choices=FLUIDITY_CONDITIONS, families=FLUIDITY),
         Key("temperature", STRING, "granular-temperature condition (kinetic families)",
             choices=TEMPERATURE_CONDITIONS, families=KINETIC),
         Key("specularity", NUMBER, "Johnson-Jackson specularity coefficient", default=0.5,
@@ -106,8 +110,9 @@ NUMERICS = Section("numerics", (
         range=Range(MIN_TOL, MAX_TOL)),
     Key("max_iter", INTEGER, "most pseudo-time steps per solve",
         default=solve_steady.__kwdefaults__["max_iter"], range=Range(1, MAX_ITER)),
-    Key("shear_rate_reg", NUMBER, "regularisation of the mu(I) viscosity (default 1e-3 of "
-        "the drive's shear rate)", "1/s", range=POSITIVE, families=("mu_i",), example=1e-3),
+    Key("shear_rate_reg", NUMBER, "regularisation of the mu(I) viscosity, the nonlocal "
+        "flow rule's fluidity floor (default 1e-3 of the drive's shear rate)", "1/s",
+        range=POSITIVE, families=("mu_i", *FLUIDITY), example=1e-3),
     Key("radial_mobility", NUMBER, "scale of the solids' column flux (pseudo-time only)",
         default=1.0, range=POSITIVE, families=KINETIC),
 ), "grids and steady solver")
