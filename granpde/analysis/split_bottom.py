@@ -76,7 +76,10 @@ def erf_fit(r, ratio) -> ErfFit:
                "crossing 1/2 to fit")
         raise ValueError(msg)
     centre0 = float(np.interp(0.5, *_rising(r, ratio)))
-    width0 = max(zone_width(r, ratio) / ERF_ZONE, r[1] - r[0])
+    width0 = zone_width(r, ratio) / ERF_ZONE
+    if not math.isfinite(width0):  # a zone cut off by a wall: no 10 % or 90 % crossing
+        width0 = 0.25 * (r[-1] - r[0])
+    width0 = max(width0, r[1] - r[0])
     (centre, width), cov = curve_fit(_profile, r, ratio, p0=(centre0, width0),
                                      bounds=((r[0] - (r[-1] - r[0]), 1e-12),
                                              (r[-1] + (r[-1] - r[0]), 10 * (r[-1] - r[0]))))
