@@ -47,6 +47,8 @@ def _write(tmp_path, kind="couette_depth", family="newtonian", model='viscosity 
 @pytest.mark.parametrize(("kind", "split", "family", "model"), [
     ("couette_depth", "", "newtonian", "viscosity = 0.5"),
     ("split_bottom", "r_split = 0.085", "mu_i", ""),
+    ("split_bottom", "r_split = 0.085\n[walls.top]\nfrictionless = true\nfluidity = 'local'",
+     "nonlocal", "A = 0.5"),
 ])
 def test_json_contract(tmp_path, capsys, kind, split, family, model):
     path = _write(tmp_path, kind, family, model, split)
@@ -59,6 +61,7 @@ def test_json_contract(tmp_path, capsys, kind, split, family, model):
     for key in ("u_theta", "omega", "nu", "pressure", "shear_rate", "inertial_number"):
         assert np.shape(data[key]) == (8, 6), key
     assert data["temperature"] is None
+    assert (data["fluidity"] is None) == (family != "nonlocal")
     assert set(data["torque"]) == {p for p in data["scene"]["patches"]}
     assert abs(data["torque_imbalance"]) < 1e-10
     assert sum(data["torque"].values()) == pytest.approx(0.0, abs=1e-10 * max(
@@ -81,6 +84,11 @@ def test_json_contract(tmp_path, capsys, kind, split, family, model):
     ({"kind": "bowl"}, "kind must be one of"),
     ({"family": "mu_i", "model": "", "kind": "split_bottom", "split": "r_split = 0.085\n"
       "[walls.bottom]\nslip = 'johnson_jackson'"}, "slip is not used by the mu_i family"),
+    ({"family": "mu_i", "model": "", "split": "[walls.inner]\nfluidity = 'local'"},
+     "fluidity is not used by the mu_i family"),
+    ({"family": "nonlocal", "model": "", "split": "[walls.inner]\nfluidity = 'wet'"},
+     "fluidity must be one of"),
+    ({"family": "nonlocal", "model": "A = 0.0"}, "A = 0 is the local limit"),
 ])
 def test_bad_input_exits_2_with_one_line(tmp_path, capsys, changes, message):
     path = _write(tmp_path, **changes)
@@ -90,3 +98,19 @@ def test_bad_input_exits_2_with_one_line(tmp_path, capsys, changes, message):
     assert err.count("\n") == 1, err
     assert message in err, err
     assert not out.exists()
+
+
+def test_nonlocal_split_bottom_example_solves(tmp_path, capsys):
+    """The gallery's nonlocal split-bottom scene file, on a coarser grid."""
+    from pathlib import Path
+
+    example = Path(__file__).parents[2] / "gallery" / "scenes" / "split_bottom_nonlocal.toml"
+    coarse = tmp_path / "coarse.toml"
+    coarse.write_text(example.read_text().replace("cells_r = 64", "cells_r = 16")
+                      .replace("cells_z = 32", "cells_z = 8"))
+    out = tmp_path / "out.json"
+    assert main(["solve", str(coarse), "--json", str(out)]) == 0
+    assert "split_bottom, nonlocal model, 16 x 8 cells" in capsys.readouterr().out
+    data = json.loads(out.read_text())
+    assert np.min(data["fluidity"]) > 0.0
+    assert abs(data["torque_imbalance"]) < 1e-10

@@ -49,6 +49,15 @@ def test_kernel_equals_numpy_twin(scene):
         np.testing.assert_allclose(fast / scale, slow / scale, rtol=0, atol=1e-10)
 
 
+def test_nonlocal_scene_refuses_its_own_packing_and_other_families_a_fluidity_wall():
+    with pytest.raises(ValueError, match="fraction does not apply to the nonlocal family"):
+        _split(fraction=0.6)
+    with pytest.raises(ValueError, match="needs the nonlocal family"):
+        split_bottom(models.build("mu_i"), wall=LOCAL)
+    with pytest.raises(ValueError, match="fluidity must be one of"):
+        CellWall(fluidity="wet")
+
+
 def _z_uniform(reg):
     """No gravity, frictionless floor and lid: every layer is the radial cell under the
     lid pressure; ``reg`` the fluidity floor in units of the drive's rate V / gap."""
