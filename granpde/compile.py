@@ -78,6 +78,6 @@ def warm() -> dict:
             solve_simple_shear(SimpleShear(model, 0.55, 10.0, 1e-3, 2500.0))
             if model.is_kinetic:
                 model.coefficients(np.array([0.3, 0.55]))
-        for family in ("ktgf", "ktgf_friction", "mu_i", "newtonian"):  # the (r, z) kernels
+        for family in ("ktgf", "ktgf_friction", "mu_i", "newtonian", "nonlocal"):  # (r, z)
             solve_cylinder(couette_depth(FACTORIES[family](), omega=0.5, cells_r=8, cells_z=8))
     return {"seconds": time.perf_counter() - start, "compiled": counter.count}

@@ -10,6 +10,7 @@
 * :mod:`.regularisation`: sensitivity to every regularisation parameter;
 * :mod:`.cylinder`, :mod:`.exact_cylinder`: the (r, z) cells' speed against error, and the
   exact Newtonian split-bottom series;
+* :mod:`.split_bottom`: the split-bottom cell at Fenistein's fills, nonlocal against mu(I);
 * :mod:`.startup`: what compiling once buys (fresh processes, first solves, new numbers).
 
 Run everything with :func:`run` or ``granpde bench [--quick] [--out DIR]``
@@ -61,6 +62,13 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
     paths["cylinder_md"] = out / "cylinder.md"
     _output.write_json(paths["cylinder_json"], workprecision._jsonable(twod), indent=1)
     _output.write_text(paths["cylinder_md"], cylinder.markdown(twod))
+    from . import split_bottom
+
+    split = split_bottom.report(quick, log=log)
+    paths["split_bottom_json"] = out / "split_bottom.json"
+    paths["split_bottom_md"] = out / "split_bottom.md"
+    _output.write_json(paths["split_bottom_json"], workprecision._jsonable(split), indent=1)
+    _output.write_text(paths["split_bottom_md"], split_bottom.markdown(split))
     from . import startup
 
     started = startup.report(quick, log=log)
