@@ -130,6 +130,33 @@ def slip_argument(side, u, r_c, r_f, i, j, speed):
 
 
 @njit(cache=True)
+def r_face_rate(u, c, r_c, r_f, hr, i, j):
+    """The own shear rate r d(u/r)/dr of r-face (i, j): between its cells, or the half-cell
+    rate 2 s / h_r at a no-slip wall (0 at a frictionless wall or the axis)."""
+    nr, nz = u.shape
+    if 0 < i < nr:
+        return r_f[i] * (u[i, j] / r_c[i] - u[i - 1, j] / r_c[i - 1]) / hr
+    side = 0 if i == 0 else 1
+    row = wall_row(c, side, j, nr, nz)
+    if int(row[1]) != NO_SLIP:
+        return 0.0
+    return 2.0 * slip_argument(side, u, r_c, r_f, 0, j, row[0]) / hr
+
+
+@njit(cache=True)
+def z_face_rate(u, c, r_c, r_f, hz, i, j):
+    """The own shear rate du/dz of z-face (i, j), as :func:`r_face_rate`."""
+    nr, nz = u.shape
+    if 0 < j < nz:
+        return (u[i, j] - u[i, j - 1]) / hz
+    side = 2 if j == 0 else 3
+    row = wall_row(c, side, i, nr, nz)
+    if int(row[1]) != NO_SLIP:
+        return 0.0
+    return 2.0 * slip_argument(side, u, r_c, r_f, i, 0, row[0]) / hz
+
+
+@njit(cache=True)
 def cell_rates(u, r_c, hr, hz, rate_r, rate_z):
     """Cell-centred shear rates r d(u/r)/dr and du/dz (central, one-sided at the edges):
     the transverse rate a face's rate-dependent viscosity sees."""

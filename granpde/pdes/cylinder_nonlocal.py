@@ -43,15 +43,15 @@ from .cylinder_common import (
     AXIS,
     MODEL,
     NC,
-    NO_SLIP,
     PARAMS,
     boundary_faces,
     cell_rates,
     momentum_rates,
-    slip_argument,
+    r_face_rate,
     unpack,
     wall_row,
     wall_table,
+    z_face_rate,
 )
 from .spec import RATES, FieldSpec, SteadySpec
 
@@ -111,32 +111,16 @@ def _momentum(u, g, fr, fz, a, b, c):
     z_c, z_f = a[2 * nr + 1:2 * nr + 1 + nz], a[2 * nr + 1 + nz:]
     for i in range(nr + 1):
         for j in range(nz):
-            if 0 < i < nr:
-                rate = r_f[i] * (u[i, j] / r_c[i] - u[i - 1, j] / r_c[i - 1]) / hr
-                g_f = 0.5 * (g[i - 1, j] + g[i, j])
-            else:
-                side, cell = (0, 0) if i == 0 else (1, nr - 1)
-                row = wall_row(c, side, j, nr, nz)
-                rate = 0.0
-                if int(row[1]) == NO_SLIP:
-                    rate = 2.0 * slip_argument(side, u, r_c, r_f, 0, j, row[0]) / hr
-                g_f = g[cell, j]
+            rate = r_face_rate(u, c, r_c, r_f, hr, i, j)
+            g_f = 0.5 * (g[i - 1, j] + g[i, j]) if 0 < i < nr else g[min(i, nr - 1), j]
             eta = core.hydrostatic_pressure(p_top, rho, frac, grav, height - z_c[j]) / (
                 g_f + floor)
             fr[0, i, j] = r_f[i] ** 2 * eta * rate
             fr[1, i, j], fr[2, i, j] = rate, eta
     for i in range(nr):
         for j in range(nz + 1):
-            if 0 < j < nz:
-                rate = (u[i, j] - u[i, j - 1]) / hz
-                g_f = 0.5 * (g[i, j - 1] + g[i, j])
-            else:
-                side, cell = (2, 0) if j == 0 else (3, nz - 1)
-                row = wall_row(c, side, i, nr, nz)
-                rate = 0.0
-                if int(row[1]) == NO_SLIP:
-                    rate = 2.0 * slip_argument(side, u, r_c, r_f, i, 0, row[0]) / hz
-                g_f = g[i, cell]
+            rate = z_face_rate(u, c, r_c, r_f, hz, i, j)
+            g_f = 0.5 * (g[i, j - 1] + g[i, j]) if 0 < j < nz else g[i, min(j, nz - 1)]
             eta = core.hydrostatic_pressure(p_top, rho, frac, grav, height - z_f[j]) / (
                 g_f + floor)
             fz[0, i, j] = eta * rate

@@ -12,8 +12,9 @@ import itertools
 import numpy as np
 
 from .. import core
-from .cylinder_common import AXIS, NC, NO_SLIP
+from .cylinder_common import AXIS, NC
 from .cylinder_nonlocal import REST
+from .cylinder_twin import _face_rates as face_rates
 
 
 def sides(pde):
@@ -41,16 +42,8 @@ def nonlocal_rates(pde, u, g):
     def pressure(depth):
         return core.hydrostatic_pressure(s.p_top, rho, s.hydrostatic_fraction, s.gravity, depth)
 
-    # own shear rate and fluidity of every face
-    rate_r = np.empty((nr + 1, nz))
-    rate_r[1:-1] = rf[1:-1, None] * np.diff(u / r[:, None], axis=0) / hr
-    rate_r[0] = np.where(inner[:, 1] == NO_SLIP, 2 * (rf[0] * u[0] / r[0] - inner[:, 0]) / hr, 0)
-    rate_r[-1] = np.where(outer[:, 1] == NO_SLIP,
-                          2 * (outer[:, 0] - rf[-1] * u[-1] / r[-1]) / hr, 0)
-    rate_z = np.empty((nr, nz + 1))
-    rate_z[:, 1:-1] = np.diff(u, axis=1) / hz
-    rate_z[:, 0] = np.where(bottom[:, 1] == NO_SLIP, 2 * (u[:, 0] - bottom[:, 0]) / hz, 0)
-    rate_z[:, -1] = np.where(top[:, 1] == NO_SLIP, 2 * (top[:, 0] - u[:, -1]) / hz, 0)
+    # own shear rate (the viscous twin's; no transverse rate) and fluidity of every face
+    rate_r, rate_z, _, _ = face_rates(pde, u)
     g_r = np.concatenate([g[:1], 0.5 * (g[1:] + g[:-1]), g[-1:]], axis=0)
     g_z = np.concatenate([g[:, :1], 0.5 * (g[:, 1:] + g[:, :-1]), g[:, -1:]], axis=1)
     p = np.broadcast_to(pressure(s.height - pde.z), (nr, nz))
