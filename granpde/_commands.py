@@ -196,7 +196,7 @@ def cmd_table(args) -> int:
              f"{'family':<14s} {'fill':>5s} {'T [m2/s2]':>11s} {'tau [Pa]':>11s} "
              f"{'p [Pa]':>11s} {'mu_eff':>7s} {'I':>8s}"]
     rows = []
-    for family in models.FAMILIES:
+    for family in schema.KINDS["simple_shear"].families:
         model = models.build(family)
         for fill in args.fill:
             r = solve_simple_shear(SimpleShear(model, fill, rate, d, rho))

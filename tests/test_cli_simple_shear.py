@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from granpde import cli
+from granpde import cli, schema
 from granpde.scenes import SimpleShear, solve_simple_shear
 from granpde.testing import strategies as gst
 
@@ -145,3 +145,26 @@ def test_installed_entry_point(tmp_path):
     assert bad.stderr.count("\n") == 1
     assert "fill" in bad.stderr
     assert not (bad_dir / "result.json").exists()
+
+
+def test_table_lists_every_simple_shear_family_with_bagnold_scaling(tmp_path):
+    """``granpde table`` at two shear rates: one row per family and fill that homogeneous
+    shear takes; the stresses scale as the rate squared (Bagnold) except the frictional
+    stress of ktgf_friction above its onset fraction, which does not grow with the rate."""
+    tables = {}
+    for rate in (10.0, 20.0):
+        out = tmp_path / f"table_{rate:g}.json"
+        assert cli.main(["table", "--shear-rate", str(rate), "--fill", "0.3", "0.55",
+                         "--json", str(out)]) == 0
+        tables[rate] = json.loads(out.read_text())["rows"]
+    families = {row["family"] for row in tables[10.0]}
+    assert families == set(schema.KINDS["simple_shear"].families)
+    assert len(tables[10.0]) == 2 * len(families)
+    for slow, fast in zip(tables[10.0], tables[20.0]):
+        assert (slow["family"], slow["fill"]) == (fast["family"], fast["fill"])
+        ratio = fast["shear_stress"] / slow["shear_stress"]
+        if (slow["family"], slow["fill"]) == ("ktgf_friction", 0.55):
+            assert 1.0 < ratio < 2.0
+            continue
+        assert ratio == pytest.approx(4.0, rel=1e-9)
+        assert fast["pressure"] / slow["pressure"] == pytest.approx(4.0, rel=1e-9)

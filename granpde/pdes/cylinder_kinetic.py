@@ -21,8 +21,9 @@ Rates: :math:`\rho_s\nu\partial_t u = \Delta_r G/(r^2 h_r) + \Delta_z F/h_z`,
 :math:`\tfrac32\rho_s\nu\partial_t T = \Delta_r(r\kappa\partial_r T)/(r h_r)
 + \Delta_z(\kappa\partial_z T)/h_z + H - \rho_s T^{3/2}F_\gamma/d`, the heating :math:`H`
 the r-faces' :math:`\mu_{kc}\dot\gamma_r^2` averaged with weights r (as in the radial
-cell) plus the z-faces' :math:`\mu_{kc}\dot\gamma_z^2` averaged (frictional work does
-not heat), and :math:`\partial_t\nu = -\Delta_z J/h_z`. On a z-uniform state with
+cell) plus the z-faces' :math:`\mu_{kc}\dot\gamma_z^2` averaged (the frictional work
+joins them only with the model's ``frictional_heating`` switch, as in the radial cell),
+and :math:`\partial_t\nu = -\Delta_z J/h_z`. On a z-uniform state with
 frictionless floor and lid the u and T rates are the radial kernel's
 (:mod:`.couette_kernel`) exactly; the nu rates are not (there the solids flow radially).
 
@@ -262,10 +263,12 @@ def _rates(data, out, a, b, c, memo, fns):
     dnu = out[2].reshape((nr, nz))
     inertia = rho * nu
     momentum_rates(fr[0], fz[0], r_c, hr, hz, inertia, du)
+    heats = core.frictional_heating(b[MODEL:])
+    wr, wz = fr[1] + heats * fr[4], fz[1] + heats * fz[4]
     for i in range(nr):
         for j in range(nz):
-            heat = (0.5 * (fr[1, i, j] * r_f[i] + fr[1, i + 1, j] * r_f[i + 1]) / r_c[i]
-                    + 0.5 * (fz[1, i, j] + fz[1, i, j + 1]))
+            heat = (0.5 * (wr[i, j] * r_f[i] + wr[i + 1, j] * r_f[i + 1]) / r_c[i]
+                    + 0.5 * (wz[i, j] + wz[i, j + 1]))
             sink = rho * T[i, j] ** 1.5 * loss[i, j] / d
             dt[i, j] = ((fr[2, i + 1, j] - fr[2, i, j]) / (r_c[i] * hr)
                         + (fz[2, i, j + 1] - fz[2, i, j]) / hz + heat - sink) / (

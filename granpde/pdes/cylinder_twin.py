@@ -93,6 +93,7 @@ def kinetic_rates(pde, u, temp, nu):
     r, rf = pde.r, pde.a[nr:2 * nr + 1]
     fr, fz, across_r, across_z = _face_rates(pde, u)
     friction = m.has_friction
+    heats = core.frictional_heating(model)
     if not friction:
         across_r, across_z = np.zeros_like(across_r), np.zeros_like(across_z)
     cells = m.coefficients(nu)
@@ -110,15 +111,17 @@ def kinetic_rates(pde, u, temp, nu):
     c = m.coefficients(nf)
     mu = rho * d * np.sqrt(tf) * c["F_mu"]
     rate = fr[1:-1]
-    g_r[1:-1] = rf[1:-1, None] ** 2 * (mu + mu_f(c["p_f"], rate, across_r[1:-1])) * rate
-    w_r[1:-1] = mu * rate**2
+    mf = mu_f(c["p_f"], rate, across_r[1:-1])
+    g_r[1:-1] = rf[1:-1, None] ** 2 * (mu + mf) * rate
+    w_r[1:-1] = (mu + heats * mf) * rate**2
     q_r[1:-1] = rf[1:-1, None] * rho * d * np.sqrt(tf) * c["F_kappa"] * np.diff(temp, axis=0) / hr
     tf, nf = 0.5 * (temp[:, 1:] + temp[:, :-1]), 0.5 * (nu[:, 1:] + nu[:, :-1])
     c = m.coefficients(nf)
     mu = rho * d * np.sqrt(tf) * c["F_mu"]
     rate = fz[:, 1:-1]
-    f_z[:, 1:-1] = (mu + mu_f(c["p_f"], rate, across_z[:, 1:-1])) * rate
-    w_z[:, 1:-1] = mu * rate**2
+    mf = mu_f(c["p_f"], rate, across_z[:, 1:-1])
+    f_z[:, 1:-1] = (mu + mf) * rate
+    w_z[:, 1:-1] = (mu + heats * mf) * rate**2
     q_z[:, 1:-1] = rho * d * np.sqrt(tf) * c["F_kappa"] * np.diff(temp, axis=1) / hz
     pf = 0.5 * (p[:, 1:] + p[:, :-1])
     mob = s.radial_mobility * d / np.sqrt(rho * pf)
@@ -143,9 +146,10 @@ def kinetic_rates(pde, u, temp, nu):
             coef = np.asarray(core.local(model, fns, nw, gw))
             if row[1] == AXIS:
                 continue
-            _, tau, heating, _, heat, _, _ = wall_face(
+            _, tau, heating, work, heat, _, _ = wall_face(
                 row, s_arg, across, temp[cell], temp[next_cell], coef, nw, h, rho, d, nu_max,
                 model, fns)
+            heating += heats * work
             sgn = -1.0 if side in (0, 2) else 1.0
             if side < 2:
                 at = (0 if side == 0 else -1, k)

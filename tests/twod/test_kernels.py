@@ -16,6 +16,7 @@ from granpde.scenes.cylinder import CellWall, Patch
 from . import HOT, JJ, SLIP, kinetic_cell
 
 KINETIC = ("ktgf", "ktgf_friction", "divergence")
+HEATED = models.ktgf_friction(frictional_heating=True)
 
 
 def _perturbed(pde, seed):
@@ -33,6 +34,7 @@ def _perturbed(pde, seed):
 def _scenes():
     yield kinetic_cell("ktgf", inner=JJ, bottom=HOT)
     yield kinetic_cell("ktgf_friction", inner=JJ, outer=HOT, bottom=CellWall(), top=CellWall())
+    yield kinetic_cell("ktgf_friction", inner=JJ, bottom=JJ, p_top=2000.0).with_(model=HEATED)
     yield kinetic_cell("divergence", bottom=JJ)
     yield kinetic_cell("mu_i", bottom=CellWall())
     yield kinetic_cell("newtonian", p_top=0.0)
@@ -43,7 +45,8 @@ def _scenes():
 
 
 @pytest.mark.parametrize("scene", list(_scenes()), ids=lambda s: f"{s.model.family}-"
-                         f"{'axis' if s.axis else 'annulus'}")
+                         f"{'axis' if s.axis else 'annulus'}"
+                         f"{'-heated' if s.model.options.get('frictional_heating') else ''}")
 def test_kernel_equals_numpy_twin(scene):
     pde = CylinderPDE(scene)
     for seed in range(2):
@@ -54,7 +57,7 @@ def test_kernel_equals_numpy_twin(scene):
         np.testing.assert_allclose(fast / scale, slow / scale, rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("family", KINETIC)
+@pytest.mark.parametrize("family", [*KINETIC, "heated"])
 def test_z_uniform_rates_equal_the_radial_kernel(family):
     """Frictionless floor and lid, no gravity: every layer is the radial Couette cell. The
     u and T rates agree to round-off; the nu rates do not, by design: the radial cell's
@@ -62,7 +65,10 @@ def test_z_uniform_rates_equal_the_radial_kernel(family):
     cell's vertically (the column balance dp/dz = -rho nu g = 0), so on a z-uniform state
     the (r, z) nu rate is the lid outlet's alone, in the top row."""
     walls = {"inner": JJ, "outer": HOT}
-    scene = kinetic_cell(family, gravity=0.0, bottom=SLIP, cells_r=12, cells_z=4, **walls)
+    scene = kinetic_cell("ktgf_friction" if family == "heated" else family, gravity=0.0,
+                         bottom=SLIP, cells_r=12, cells_z=4, **walls)
+    if family == "heated":  # frictional work heats: both kernels, the same switch
+        scene = scene.with_(model=HEATED)
     radial = Couette(scene.model, scene.r_inner, scene.r_outer, scene.speed_scale, scene.diameter,
                      scene.density, pressure=scene.p_top, cells=12,
                      inner=Wall("johnson_jackson", "johnson_jackson"),
