@@ -38,11 +38,4 @@ def __dir__():
     return sorted([*globals(), *_LAZY])
 
 
-__all__ = [
-    "SimpleShear",
-    "__version__",
-    "check_closure",
-    "closures",
-    "models",
-    "solve_simple_shear",
-]
+__all__ = ["__version__", *sorted(_LAZY)]

@@ -32,6 +32,7 @@ from .closures.nonlocal_fluidity import (
 from .closures.runtime import slot_addresses
 from .core import local, pack_model
 
+#: the granular families (:data:`FACTORIES` adds the newtonian verification fluid)
 FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i", "nonlocal")
 #: the families with a granular temperature (kinetic-theory coefficients)
 KINETIC_FAMILIES = ("ktgf", "ktgf_friction", "divergence")

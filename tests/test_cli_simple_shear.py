@@ -160,7 +160,7 @@ def test_table_lists_every_simple_shear_family_with_bagnold_scaling(tmp_path):
     families = {row["family"] for row in tables[10.0]}
     assert families == set(schema.KINDS["simple_shear"].families)
     assert len(tables[10.0]) == 2 * len(families)
-    for slow, fast in zip(tables[10.0], tables[20.0]):
+    for slow, fast in zip(tables[10.0], tables[20.0], strict=True):
         assert (slow["family"], slow["fill"]) == (fast["family"], fast["fill"])
         ratio = fast["shear_stress"] / slow["shear_stress"]
         if (slow["family"], slow["fill"]) == ("ktgf_friction", 0.55):

@@ -8,6 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .. import core
 from .._output import save_figure
 from ..pdes.couette import CouettePDE
 from ..pdes.couette_high_order import fill_weights
@@ -133,6 +134,12 @@ class CouetteSolution:
         return 0.5 * (g[1:] + g[:-1])
 
     @property
+    def inertial_number(self) -> np.ndarray:
+        """I = |shear rate| d / sqrt(p / rho_s) at cell centres."""
+        s = self.scene
+        return core.inertial_number(self.shear_rate, s.diameter, s.density, self.pressure)
+
+    @property
     def distance(self) -> np.ndarray:
         """Distance from the inner wall in grain diameters."""
         return (self.r - self.scene.r_inner) / self.scene.diameter
@@ -152,6 +159,7 @@ class CouetteSolution:
             "nu": self.nu,
             "pressure": self.pressure,
             "shear_rate": self.shear_rate,
+            "inertial_number": self.inertial_number,
             "shear_stress_inner": self.shear_stress_inner,
             "torque_per_height": self.torque_per_height,
             "slip_speed_inner": self.slip_speed[0],
@@ -266,6 +274,11 @@ def _save_figure(fig, path) -> None:
     save_figure(fig, path, dpi=120)
 
 
+#: families whose Couette cell takes no order but 2, and why
+ORDER_2_ONLY = {"mu_i": "an exact solution (no discretisation order)",
+                "nonlocal": "a second-order discretisation only"}
+
+
 def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSEST,
                   order: int = 2, **solver_options):
     """Steady state of a Couette scene; ``initial`` may be a previous solution (warm start,
@@ -283,8 +296,12 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     ``order`` 4 or 6 solves the discretisation of that order
     (:mod:`granpde.pdes.couette_high_order`) by Newton from the second-order
     solution of the grid sequence one level coarser (or of the scene's grid);
-    kinetic models without friction only.
+    kinetic models without friction only (:data:`ORDER_2_ONLY` refuses it plainly).
     """
+    if order != 2 and scene.model.family in ORDER_2_ONLY:
+        msg = (f"order={order!r}: the {scene.model.family} cell has "
+               f"{ORDER_2_ONLY[scene.model.family]}; leave order at 2")
+        raise ValueError(msg)
     if scene.model.family == "mu_i":
         return MuICouetteSolution(scene, solve_mu_i_couette(scene))
     if scene.model.family == "nonlocal":

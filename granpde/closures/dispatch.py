@@ -102,7 +102,8 @@ def frictional_pressure(code, nu, gap, par):
 
 @njit(cache=True, inline="always")
 def frictional_viscosity(code, p_f, rate, par):
-    """mu_f [Pa s]; code < 0 of a model without friction: 0."""
+    """mu_f [Pa s] of the frictional closure ``code`` (NaN for any other code: callers ask
+    :func:`granpde.core.has_friction` first)."""
     if code == 0:
         return friction.schaeffer_viscosity(p_f, rate, par)
     return math.nan

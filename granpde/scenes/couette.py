@@ -173,6 +173,8 @@ class Couette:
                 "the centrifugal term (set slip = 'no_slip' and centrifugal = false)"
             )
             raise ValueError(msg)
+        if not self.model.is_kinetic:
+            self._check_no_temperature()
         if (self.fill is None) == (self.pressure is None):
             msg = "give exactly one confinement: fill (mean solids fraction) or pressure (Pa)"
             raise ValueError(msg)
@@ -197,6 +199,21 @@ class Couette:
                 "with restitution = 1 the cell has no heat sink: fix a wall temperature or "
                 "use Johnson-Jackson walls with wall_restitution < 1"
             )
+            raise ValueError(msg)
+
+    def _check_no_temperature(self) -> None:
+        """A family without granular temperature takes no temperature condition."""
+        family = self.model.family
+        for name in ("inner", "outer"):
+            wall = getattr(self, name)
+            if wall.temperature != "adiabatic":
+                msg = (f"{name}: the {family} family has no granular temperature, so its "
+                       f"walls take no temperature condition (got temperature = "
+                       f"{wall.temperature!r}; leave the default)")
+                raise ValueError(msg)
+        if not self.conduction:
+            msg = (f"conduction: the {family} family has no granular temperature to conduct "
+                   "(leave conduction = true)")
             raise ValueError(msg)
 
     def _check_geometry(self) -> None:

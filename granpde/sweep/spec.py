@@ -333,6 +333,12 @@ def _run_options(data: dict) -> tuple:
     if scheduler is not None and not isinstance(scheduler, str):
         msg = f"scheduler must be an address such as \"tcp://host:8786\", got {scheduler!r}"
         raise io.SceneError(msg)
+    if scheduler is not None:  # an address implies Dask, as --scheduler does
+        if "executor" in data and executor != "dask":
+            msg = (f"scheduler is the address of a Dask cluster: it needs executor = \"dask\" "
+                   f"(got executor = {executor!r}; drop one of the two)")
+            raise io.SceneError(msg)
+        executor = "dask"
     halvings = data.get("max_halvings", 4)
     if not isinstance(halvings, int) or isinstance(halvings, bool) or not 0 <= halvings <= 12:
         msg = f"max_halvings must be an integer in [0, 12], got {halvings!r}"

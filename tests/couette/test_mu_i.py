@@ -124,3 +124,20 @@ def test_static_zones_report_random_close_packing():
     assert not static.all()
     assert np.all(sol.nu[static] == model.nu_max)
     assert np.all(sol.nu[~static] < model.nu_max)
+
+
+@pytest.mark.parametrize("family", ["mu_i", "nonlocal"])
+def test_families_without_temperature_refuse_what_they_would_ignore(family):
+    """A wall temperature, conduction off or a high order would be silently ignored by
+    the families without granular temperature: each is a ValueError naming the argument."""
+    from granpde.scenes.couette import Wall
+
+    scene = Couette(models.build(family), 0.05, 0.07, 0.1, 1e-3, 2500.0, pressure=1000.0)
+    with pytest.raises(ValueError, match=r"^inner: .* no granular temperature"):
+        scene.with_(inner=Wall(temperature="fixed", value=1e-3))
+    with pytest.raises(ValueError, match=r"^outer: .* no granular temperature"):
+        scene.with_(outer=Wall(temperature="johnson_jackson"))
+    with pytest.raises(ValueError, match=r"^conduction: "):
+        scene.with_(conduction=False)
+    with pytest.raises(ValueError, match=r"^order=4: "):
+        solve_couette(scene, order=4)

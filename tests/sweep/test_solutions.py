@@ -32,10 +32,13 @@ def test_a_stored_solution_is_read_as_the_live_solution(tmp_path):
         assert stored.scene.speed_scale == point.assignment["drive.wall_speed"]
         live = solve_couette(stored.scene, tol=1e-10)  # cold, not warm along a chain
         for name in ("r", "u_theta", "temperature", "nu", "pressure", "shear_rate",
-                     "distance"):
+                     "inertial_number", "distance"):
             np.testing.assert_allclose(getattr(stored, name), getattr(live, name),
                                        rtol=1e-6, atol=1e-12, err_msg=name)
         assert stored.shear_stress_inner == pytest.approx(live.shear_stress_inner, rel=1e-6)
+        np.testing.assert_allclose(stored.inertial_number, regimes.inertial_number(
+            stored.shear_rate, stored.pressure, stored.scene.diameter, stored.scene.density),
+            rtol=1e-12)
         assert stored.inventory() == pytest.approx(live.inventory(), rel=1e-9)
         a, b = regimes.analyze(stored).as_dict(), regimes.analyze(live).as_dict()
         assert a["fractions"] == pytest.approx(b["fractions"], abs=1e-9)

@@ -84,6 +84,9 @@ BAD = [
     ("zip length", SWEEP + '[[axis.zip]]\nkey = "geometry.r_outer"\nvalues = [0.07]\n',
      "1 values, the axis has 4"),
     ("bad executor", 'executor = "mpi"\n' + SWEEP, "executor must be one of"),
+    ("scheduler with another executor",
+     'executor = "local"\nscheduler = "tcp://host:8786"\n' + SWEEP,
+     'scheduler is the address of a Dask cluster: it needs executor = "dask"'),
     ("not toml", SWEEP + "[[axis]\n", "is not valid TOML"),
 ]
 
@@ -102,6 +105,11 @@ def test_bad_sweep_file_exits_2_with_one_line(tmp_path, capsys, text, expected):
 def test_missing_sweep_file(tmp_path, capsys):
     assert main(["sweep", str(tmp_path / "none.toml"), "--out", str(tmp_path / "s")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_a_scheduler_in_the_file_implies_dask():
+    spec = sweep_spec.parse('scheduler = "tcp://host:8786"\n' + SWEEP)
+    assert (spec.executor, spec.scheduler) == ("dask", "tcp://host:8786")
 
 
 def test_parse_raises_scene_error():
