@@ -22,9 +22,9 @@ from .. import io
 from . import store
 from .spec import with_keys
 
-#: the profiles a stored solution exposes (None where the store holds none or only NaN:
-#: mu(I) has no temperature)
-PROFILES = ("u_theta", "temperature", "nu", "pressure", "shear_rate", "inertial_number")
+#: the profiles a stored solution exposes: the store's (None where the store holds none
+#: or only NaN: mu(I) has no temperature)
+PROFILES = store.PROFILES
 
 
 @dataclass(frozen=True, eq=False)
