@@ -4,6 +4,8 @@ matches its exact series at second order."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -146,3 +148,27 @@ def test_newtonian_split_bottom_matches_the_exact_series():
     orders = np.log2(np.array(errors[:-1]) / errors[1:])
     assert np.all((orders > 1.9) & (orders < 2.1)), (errors, orders)
     assert errors[-1] < 1e-3
+
+
+def test_warm_start_at_another_speed_is_exact_for_a_newtonian_fluid():
+    """A Newtonian flow scales with the drive: the solution at one speed, rescaled, is
+    the steady state at twice the speed (the start is steady; no Newton step)."""
+    slow = _henann("newtonian", p_top=0.0, omega=0.5)
+    fast = slow.with_(patches=tuple(replace(p, omega=2.0 * p.omega) for p in slow.patches))
+    warm = solve_cylinder(fast, initial=solve_cylinder(slow, tol=TOL), tol=TOL)
+    assert warm.result.iterations == 0
+    cold = solve_cylinder(fast, tol=TOL)
+    np.testing.assert_allclose(warm.u_theta, cold.u_theta, rtol=1e-9,
+                               atol=1e-12 * fast.speed_scale)
+
+
+@pytest.mark.parametrize("family", ["mu_i", "ktgf"])
+def test_warm_start_at_another_speed_reaches_the_cold_solution(family):
+    """A solution at one speed, rescaled, starts the same scene at twice the speed: it
+    lands on the cold solve's state."""
+    slow = _henann(family, omega=0.5) if family == "mu_i" else kinetic_cell(family, bottom=JJ)
+    fast = slow.with_(patches=tuple(replace(p, omega=2.0 * p.omega) for p in slow.patches))
+    warm = solve_cylinder(fast, initial=solve_cylinder(slow, tol=TOL), tol=TOL)
+    cold = solve_cylinder(fast, tol=TOL)
+    scale = np.abs(cold.u_theta).max()
+    np.testing.assert_allclose(warm.u_theta / scale, cold.u_theta / scale, rtol=0, atol=1e-7)
