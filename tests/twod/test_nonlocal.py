@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.sparse import csr_matrix
 
 from granpde import core, models
 from granpde.analysis import split_bottom as sb
@@ -15,6 +16,8 @@ from granpde.analysis.cylinder import solve_cylinder
 from granpde.pdes.cylinder_nonlocal import REST, NonlocalCylinderPDE
 from granpde.scenes.couette import Couette
 from granpde.scenes.cylinder import CellWall, couette_depth, split_bottom
+from granpde.solvers.sparse_linear import SparseSystem
+from granpde.solvers.sparse_ptc import SparseNewton
 
 NONLOCAL = models.build("nonlocal")
 SLIP = CellWall("frictionless")
@@ -125,6 +128,29 @@ def test_local_fluidity_wall_carries_the_source():
     assert abs(np.sum(volume * sink) - through) < 1e-8 * np.sum(volume * np.abs(sink))
     assert abs(through) > 1e-3 * np.sum(volume * np.abs(sink))
     assert abs(sol.torque_imbalance) < 1e-10
+
+
+def test_diagonal_pivots_keep_the_order_and_solve_as_accurately(band):
+    """The Newton system of the nonlocal cell at its steady state, factored in the
+    nested-dissection order with the PDE's small pivot threshold and with partial pivoting:
+    less fill (measured 0.66, 0.47, 0.32 of it on 16 x 8 to 64 x 32) and a residual of the
+    linear solve at round-off."""
+    sol = band[0.02]
+    newton = SparseNewton(sol.result.problem)
+    newton.residual(sol.result.unknowns)
+    newton.jacobian(sol.result.unknowns)
+    matrix = csr_matrix((-newton.values, newton.indices, newton.indptr))
+    rhs = np.random.default_rng(0).standard_normal(matrix.shape[0])
+    assert newton.system.inner.pivot == sol.pde.steady_spec().pivot_threshold < 1e-6
+    fills = {}
+    for pivot in (None, sol.pde.steady_spec().pivot_threshold):
+        system = SparseSystem(newton.indptr, newton.indices, order=newton.system.inner.order,
+                              pivot=pivot)
+        system.factor(newton.values.copy(), 0.0)
+        x = system.solve(rhs)
+        assert np.linalg.norm(matrix @ x - rhs) < 1e-10 * np.linalg.norm(rhs)
+        fills[pivot] = system.inner.lu.L.nnz + system.inner.lu.U.nnz
+    assert fills[sol.pde.steady_spec().pivot_threshold] < 0.8 * fills[None], fills
 
 
 def test_split_bottom_band_moves_in_and_widens_with_the_fill(band):
