@@ -17,6 +17,7 @@ from ..scenes.couette import Couette
 from ..solvers.continuation import NEWTON_DTAU, WARM_DTAU, combined, homotopy, interpolate, refine
 from ..solvers.mu_i_couette import MuIProfile, solve_mu_i_couette
 from ..solvers.steady import ORDERS, TOL, SteadyResult, SteadyStateError, solve_steady
+from ..solvers.transforms import Transforms
 from .richardson import richardson
 
 #: coarsest grid of the grid sequencing of cold solves
@@ -314,13 +315,17 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     if order > 2:
         return _high_order(scene, order, initial, coarsest, solver_options)
     pde = CouettePDE(scene)
-    if initial is not None:
-        dtau = FRICTION_WARM_DTAU if scene.model.has_friction else WARM_DTAU
-        return CouetteSolution(scene, pde, solve_steady(
-            pde, _rescaled(initial, scene), **{"dtau": dtau, **solver_options}))
 
     def make(cells):
         return pde if cells == scene.cells else CouettePDE(scene.with_(cells=cells))
+
+    if initial is not None:
+        start = _rescaled(initial, scene)
+        if scene.model.has_friction:
+            return CouetteSolution(scene, pde, _friction_warm(
+                make, scene.cells, start, _radii(initial, scene), coarsest, solver_options))
+        return CouetteSolution(scene, pde, solve_steady(
+            pde, start, **{"dtau": WARM_DTAU, **solver_options}))
 
     def cold(cells):
         if scene.model.has_friction:
@@ -382,6 +387,43 @@ def _rescaled(initial, scene: Couette) -> np.ndarray:
     if scene.model.has_friction:
         return np.array([u, temp, nu])
     return np.array([u * ratio, temp * ratio**2, nu])
+
+
+def _radii(initial, scene: Couette) -> np.ndarray | None:
+    """Cell centres of a warm start; None where they are the scene's own."""
+    if not isinstance(initial, CouetteSolution):
+        return None
+    s = initial.scene
+    if (s.cells, s.r_inner, s.r_outer) == (scene.cells, scene.r_inner, scene.r_outer):
+        return None
+    return initial.r if initial.pde is not None else CouettePDE(s).r
+
+
+def _friction_warm(make, cells: int, start: np.ndarray, radii, coarsest, options):
+    """A warm start with friction, by grid sequencing from the start carried to the
+    coarsest grid. On the fine grid the plug's rates sit near the regularisation rate and
+    the pseudo time steps from a neighbouring state crawl (10-100 iterations of the 256-cell
+    cell); on the coarsest grid they are cheap, and each finer grid takes a few Newton
+    steps. Falls back to the fine grid alone when sequencing is impossible or fails."""
+    pde = make(cells)
+    fine = pde.grid.axes_coords[0]
+    y = Transforms(pde.steady_spec()).to_y(start)
+    radii = fine if radii is None else radii
+
+    def first(n):
+        grid = make(n)
+        guess = interpolate(y, radii, grid.grid.axes_coords[0])
+        return solve_steady(grid, unknowns=guess,
+                            **{"dtau": FRICTION_WARM_DTAU, **options})
+
+    if coarsest is not None and cells // 2 >= coarsest:
+        try:
+            return refine(make, cells, coarsest=coarsest, first=first, **options)
+        except SteadyStateError:
+            pass
+    if radii is fine:
+        return solve_steady(pde, start, **{"dtau": FRICTION_WARM_DTAU, **options})
+    return first(cells)
 
 
 def _friction_homotopy(scene: Couette, **options) -> SteadyResult:

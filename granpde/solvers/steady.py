@@ -88,6 +88,9 @@ class SteadyResult:
 TOL = 1e-8
 #: orders of the steady residual: the PDE's rates, or its high-order steady residuals
 ORDERS = (2, 4, 6)
+#: a start meets its constraint to this relative error (:meth:`SteadyProblem.meet_constraint`)
+CONSTRAINT_TOL = 1e-13
+CONSTRAINT_ITERATIONS = 60
 #: linear algebra of the Newton steps: banded LU (1-D), sparse LU, ILU-GMRES, or by grid
 METHODS = ("auto", "banded", "sparse", "krylov")
 
@@ -195,6 +198,34 @@ class SteadyProblem:
             else 0
         x = np.empty((nf + self.complements, self.shape[1]))
         self._work = [x, np.empty(self.shape), np.empty(self.shape)]
+
+    def meet_constraint(self, y: np.ndarray) -> None:
+        """Shift the constrained field's unknowns uniformly (in place) so that the start
+        holds the constraint: a warm start from another fill then begins with the mass
+        it must have (a Newton step could only put the difference into the field's
+        last cell, whose equation the constraint row replaces, and with steep
+        closures, such as frictional pressure near packing, no pseudo time step
+        contracts from there)."""
+        if self.cfield < 0:
+            return
+        c, row, trial = self.cfield, y[self.cfield].copy(), y.copy()
+
+        def excess(shift):
+            trial[c] = row + shift
+            x, dxdy = self.transforms.to_x(trial)
+            return self.weights @ x[c] - self.target, self.weights @ dxdy[c]
+
+        low, high, shift = -np.inf, np.inf, 0.0
+        for _ in range(CONSTRAINT_ITERATIONS):
+            value, slope = excess(shift)
+            if abs(value) <= CONSTRAINT_TOL * abs(self.target):
+                break
+            low, high = (shift, high) if value < 0 else (low, shift)
+            shift -= value / slope if slope > 0 else np.sign(value)
+            if not low < shift < high:  # Newton left the bracket: bisect (or widen it)
+                shift = 0.5 * (low + high) if np.isfinite(low + high) else (
+                    high - 1.0 if np.isfinite(high) else low + 1.0)
+        y[c] = row + shift
 
     def _common(self):
         t = self.transforms
@@ -374,6 +405,7 @@ def solve_steady(
         if better is not None:
             y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
+    prob.meet_constraint(y)
     status, iterations, jacobians, norm, history, seconds = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
         method=method)

@@ -313,6 +313,56 @@ def test_solve_couette_warm_start_equals_cold(name):
     assert warm.result.iterations < cold.result.iterations
 
 
+@pytest.mark.parametrize("name", ["ktgf/no-slip/adiabatic/fill", "friction/no-slip/adiabatic/fill"])
+def test_a_warm_start_at_another_fill_equals_the_cold_solve(name):
+    """Regression: with friction, every warm start at another fill collapsed at its first
+    pseudo time step (its mass could only move through the last cell's nu, whose equation
+    the fill row replaces); the start is now shifted onto the fill first."""
+    base = SCENES[name]
+    first = solve_couette(base, tol=1e-10)
+    target = base.with_(fill=base.fill + 0.01)
+    warm = solve_couette(target, initial=first, tol=1e-10)
+    cold = solve_couette(target, tol=1e-10)
+    _close(warm.state, cold.state, rtol=1e-8)
+    assert warm.inventory() == pytest.approx(target.fill, rel=1e-12)
+
+
+def test_a_start_is_shifted_onto_its_constraint():
+    """meet_constraint: nu moved by one uniform shift of its unknown (logit nu) until the
+    area-weighted mean is the target, to round-off; u and T untouched; nu inside (0, nu_max)."""
+    base = SCENES["friction/no-slip/adiabatic/fill"]
+    sol = solve_couette(base)
+    for change in (0.04, -0.2):
+        target = base.with_(fill=base.fill + change)
+        pde = CouettePDE(target)
+        prob = SteadyProblem(pde)
+        y = prob.transforms.to_y(sol.result.data)
+        before = y.copy()
+        prob.meet_constraint(y)
+        nu = prob.transforms.to_x(y)[0][2]
+        assert inventory(pde, nu) / area_weights(pde).sum() == pytest.approx(target.fill,
+                                                                               rel=1e-12)
+        assert np.array_equal(y[:2], before[:2])
+        assert np.ptp(y[2] - before[2]) < 1e-12
+        assert nu.min() > 0.0
+        assert nu.max() < target.model.nu_max
+
+
+def test_friction_warm_starts_go_through_the_grid_sequence():
+    """A frictional warm start is carried to the coarsest grid and sequenced up (on the
+    fine grid alone its pseudo time steps crawl): the coarser levels are there, and the
+    answer is the cold solve's."""
+    base = SCENES["friction/no-slip/adiabatic/fill"].with_(cells=128)
+    first = solve_couette(base, tol=1e-10)
+    target = base.with_(wall_speed=1.3)
+    warm = solve_couette(target, initial=first, tol=1e-10)
+    assert [lv.unknowns.shape[1] for lv in warm.result.levels] == [32, 64]
+    _close(warm.state, solve_couette(target, tol=1e-10).state, rtol=1e-8)
+    on_one_grid = solve_couette(target, initial=first, coarsest=None, tol=1e-10)
+    assert on_one_grid.result.levels == []
+    _close(on_one_grid.state, warm.state, rtol=1e-8)
+
+
 def test_friction_jj_pressure_cold_solve_at_higher_speed():
     """Regression: the cold (homotopy) solve at V = 1.5 m/s used to stall at a residual of
     1.2e-4 in temperature."""

@@ -60,11 +60,11 @@ def _chain_sweep(tmp_path, key, values, conf="fill = 0.6", cells=32):
 
 
 def test_a_failed_step_is_bisected(tmp_path):
-    ds = _chain_sweep(tmp_path, "confinement.fill", [0.6, 0.2])
+    ds = _chain_sweep(tmp_path, "confinement.pressure", [10.0, 1e5], conf="pressure = 10.0")
     assert list(ds.status.values) == ["solved", "solved"]
     assert ds.reason.values[1].startswith("warm, ")
     assert "bisections" in ds.reason.values[1]
-    cold = solve_couette(_cell(fill=0.2))
+    cold = solve_couette(_cell(fill=None, pressure=1e5))
     # the same steady state, to the solver tolerance (1e-8 on the scaled residual)
     assert ds.shear_stress_inner.values[1] == pytest.approx(cold.shear_stress_inner, rel=1e-6)
 
