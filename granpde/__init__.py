@@ -21,6 +21,7 @@ _LAZY = {
     "SimpleShear": ("granpde.scenes", "SimpleShear"),
     "solve_simple_shear": ("granpde.scenes", "solve_simple_shear"),
     "check_closure": ("granpde.testing", "check_closure"),
+    "plan": ("granpde.planner", "plan"),
 }
 
 
@@ -43,5 +44,6 @@ __all__ = [
     "check_closure",
     "closures",
     "models",
+    "plan",
     "solve_simple_shear",
 ]

@@ -91,10 +91,16 @@ def _preflight(scene, order: int) -> list[str]:
 
 def _solve_couette(scene, options: dict, args) -> Report:
     from .analysis.couette import solve_couette
-    from .analysis.verify import verify_couette
     from .solvers.mu_i_couette import MuICouetteError
-    from .solvers.steady import TOL, SteadyStateError
+    from .solvers.steady import SteadyStateError
 
+    rtol = options.pop("rtol", None)
+    rtol = args.rtol if args.rtol is not None else rtol
+    if rtol is not None:
+        return _solve_planned(scene, rtol, options, args)
+    if args.explain:
+        msg = "--explain explains a planned solve: give --rtol (or [numerics] rtol)"
+        raise io.SceneError(msg)
     notes = _preflight(scene, options.get("order", 2))
     for line in notes:  # before the solve, which it is about
         print(line, flush=True)
@@ -102,9 +108,50 @@ def _solve_couette(scene, options: dict, args) -> Report:
         sol = solve_couette(scene, **options)
     except (SteadyStateError, MuICouetteError) as err:
         raise SolverFailure(str(err)) from None
+    return _couette_report(sol, options, args)
+
+
+def _solve_planned(scene, rtol: float, options: dict, args) -> Report:
+    """A planned solve (:mod:`granpde.planner`): the plan's solution and its verdict (the
+    planner chooses the order and the cells; [numerics] order and cells are not used)."""
+    from .planner import plan
+    from .solvers.mu_i_couette import MuICouetteError
+    from .solvers.steady import SteadyStateError
+
+    options = {k: v for k, v in options.items() if k != "order"}  # the planner's choice
+    try:
+        made = plan(scene, rtol)
+    except ValueError as err:
+        raise io.SceneError(f"--rtol / [numerics] rtol: {err}") from None
+    try:
+        planned = made.solve(**options)
+    except (SteadyStateError, MuICouetteError) as err:
+        raise SolverFailure(str(err)) from None
+    report = _couette_report(planned.solution, options, args)
+    report.data["plan"] = planned.to_dict()
+    if args.explain:
+        report.lines.append(planned.explain())
+    else:
+        err, sol = planned.error, planned.solution
+        verdict = "met" if planned.met else f"NOT MET: {planned.why}"
+        reduced = ", ".join(f"{d.topic}: {d.choice}" for d in planned.plan.reductions)
+        report.lines.append(
+            f"planned for rtol {rtol:g}: order {planned.plan.order or 'exact'} on "
+            f"{sol.scene.cells} cells" + (f" ({reduced})" if reduced else "")
+            + f"; estimated error: stress {err.stress:.2g}, profiles {err.profiles:.2g}: "
+            f"{verdict} (--explain: the plan and its numbers)")
+    return report
+
+
+def _couette_report(sol, options: dict, args) -> Report:
+    """The checked solution's table (:func:`granpde.analysis.verify.verify_couette`)."""
+    from .analysis.verify import verify_couette
+    from .solvers.steady import TOL
+
     check = verify_couette(sol, tol=options.get("tol", TOL))
     if not check.passed:
         raise SolverFailure(check.summary())
+    scene = sol.scene
     out = sol.to_dict()
     speeds = f"inner wall {scene.wall_speed:g} m/s"
     if scene.outer_speed:
@@ -133,9 +180,11 @@ SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette}
 
 def cmd_solve(args) -> int:
     kind, scene, options = io.load_scene(args.scene)
-    if args.plot and kind != "couette":
-        msg = "--plot is only available for couette scenes"
-        raise io.SceneError(msg)
+    for flag, given in (("--plot", args.plot), ("--rtol", args.rtol is not None),
+                        ("--explain", args.explain)):
+        if given and kind != "couette":
+            msg = f"{flag} is only available for couette scenes"
+            raise io.SceneError(msg)
     _check_outputs([args.json, args.plot], protect=[args.scene])
     report = SOLVERS[kind](scene, options, args)
     written = []
@@ -251,6 +300,13 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("scene", type=Path, help="TOML scene file")
     solve.add_argument("--json", type=Path, help="write the result as JSON")
     solve.add_argument("--plot", type=Path, help="write the profiles as PNG (Couette)")
+    solve.add_argument("--rtol", type=float,
+                       help="planned solve (Couette): the physics, order and cells chosen "
+                       "for this relative tolerance of the inner-wall stress and the "
+                       "profiles, and proven (overrides [numerics] rtol)")
+    solve.add_argument("--explain", action="store_true",
+                       help="with a planned solve: the plan, the numbers behind each "
+                       "choice, the estimates and what was re-done")
     solve.set_defaults(func=cmd_solve)
     info = sub.add_parser("schema", help="the sections and keys of scene files",
                           description="Every section and key of the scene files of a kind: "

@@ -76,7 +76,8 @@ def _couette(v: ValidScene, source=None) -> tuple[Couette, dict]:
                    material["diameter"], material["density"], fill=conf.get("fill"),
                    pressure=conf.get("pressure"), inner=walls["inner"], outer=walls["outer"],
                    outer_speed=drive["outer_speed"], **optional)
-    return scene, {k: numerics[k] for k in ("tol", "max_iter", "order") if k in numerics}
+    return scene, {k: numerics[k] for k in ("tol", "max_iter", "order", "rtol")
+                   if k in numerics}
 
 
 #: scene kind -> builder of the scene and its solver options from a checked file

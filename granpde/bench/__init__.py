@@ -7,10 +7,14 @@
 * :mod:`.bvp`: the same cell as an ODE boundary-value problem for ``solve_bvp``;
 * :mod:`.steppers`: granpde's and py-pde's time steppers run to a steady state;
 * :mod:`.workprecision`: the work-precision report (PNG, JSON, Markdown);
-* :mod:`.regularisation`: sensitivity to every regularisation parameter.
+* :mod:`.regularisation`: sensitivity to every regularisation parameter;
+* :mod:`.planner` (with :mod:`.planner_catalogue`): planned solves of a catalogue of scenes
+  against fine references, the cheapest choice an exhaustive search finds and the default
+  solve; it measures the planner's cost model afresh.
 
 Run everything with :func:`run` or ``granpde bench [--quick] [--out DIR]``
-(``python -m granpde.bench`` works too). Heavy modules load on use.
+(``python -m granpde.bench`` works too); ``granpde bench --planner`` runs the planner's
+benchmark alone. Heavy modules load on use.
 """
 
 from __future__ import annotations
@@ -21,13 +25,13 @@ from pathlib import Path
 
 from .. import _output
 
-__all__ = ["add_parser", "main", "run"]
+__all__ = ["add_parser", "main", "run", "run_planner"]
 
 DEFAULT_OUT = "bench-out"
 
 
 def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
-        suite: bool | None = None) -> dict[str, Path]:
+        suite: bool | None = None, planner: bool | None = None) -> dict[str, Path]:
     """Write the work-precision, regularisation and hard-case reports into ``out_dir``.
 
     Args:
@@ -36,6 +40,7 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
         out_dir: output folder (created).
         log: progress printer.
         suite: run the hard-case suite too (default: only in the full report).
+        planner: run the planner's benchmark too (default: only in the full report).
 
     Returns:
         The written files by kind.
@@ -57,9 +62,19 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
         paths["hard_cases_md"] = out / "hard_cases.md"
         _output.write_json(paths["hard_cases_json"], workprecision._jsonable(rows), indent=1)
         _output.write_text(paths["hard_cases_md"], suite_markdown(rows))
+    if planner if planner is not None else not quick:
+        paths.update(run_planner(quick, out, log=log))
     log(f"granpde bench: {'quick' if quick else 'full'} report in "
         f"{time.perf_counter() - start:.0f} s")
     return paths
+
+
+def run_planner(quick: bool, out_dir: str | Path = DEFAULT_OUT, *, log=print) -> dict:
+    """The planner's benchmark (:mod:`.planner`; ``quick``: its CI subset) into
+    ``out_dir``."""
+    from . import planner
+
+    return planner.write(planner.run(quick=quick, log=log), out_dir)
 
 
 def run_suite(names=None, log=print) -> list[dict]:
@@ -126,7 +141,10 @@ def suite_markdown(rows: list[dict]) -> str:
 
 
 def _cmd(args) -> int:
-    paths = run(quick=args.quick, out_dir=args.out)
+    if args.planner:
+        paths = run_planner(args.quick, args.out)
+    else:
+        paths = run(quick=args.quick, out_dir=args.out)
     for kind, path in paths.items():
         print(f"wrote {path} ({kind})")
     return 0
@@ -140,6 +158,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                        help="the quick configuration (under two minutes on 2 cores)")
     bench.add_argument("--out", type=Path, default=Path(DEFAULT_OUT),
                        help=f"output folder (default {DEFAULT_OUT})")
+    bench.add_argument("--planner", action="store_true",
+                       help="only the planner's benchmark (its catalogue; with --quick its "
+                       "CI subset) and a fresh cost model")
     bench.set_defaults(func=_cmd)
     return bench
 

@@ -10,6 +10,7 @@ import inspect
 from .. import models
 from .._checks import MAX_ITER, MAX_TOL, MIN_TOL
 from ..closures import REGISTRIES
+from ..planner.errors import RTOL_RANGE
 from ..scenes.couette import (
     MAX_CELLS,
     MAX_RADIUS,
@@ -140,6 +141,9 @@ NUMERICS = Section("numerics", (
         f"without friction, at most {MAX_CELLS_HIGH_ORDER} cells)",
         default=_SOLVER["order"],
         choices=ORDERS, families=KINETIC),
+    Key("rtol", NUMBER, "planned solve: granpde picks the physics, the order and the cells "
+        "for this relative tolerance of the inner-wall stress and the profiles, and proves it "
+        "(order and cells are then the planner's)", range=Range(*RTOL_RANGE), example=1e-4),
 ), "grid and steady solver")
 
 # -- model keys, read from the factories and closure registries -------------------------

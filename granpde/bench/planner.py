@@ -1,0 +1,323 @@
+"""The planner's benchmark: planned solves of the catalogue against their references, the
+cheapest choice an exhaustive search finds, and the default solve.
+
+For every scene of :mod:`.planner_catalogue` and every tolerance of :data:`RTOLS`:
+
+* **planned**: ``granpde.plan(scene, rtol).solve()``, timed whole (planning, solves,
+  estimate, proofs, re-solves; median of ``repeats`` runs); its true error against the
+  scene's reference (stress and profiles, :mod:`granpde.planner.errors`), its estimate
+  and whether the estimate bounds the true error;
+* **oracle**: the cheapest candidate the planner could have picked -- order 2, 4 or 6 (the
+  high orders without friction), 32 to the largest cells, with any subset of the
+  reductions the criteria propose -- whose true error meets the tolerance, each candidate
+  timed as one plain :func:`~granpde.analysis.couette.solve_couette` (median of
+  ``repeats`` after one untimed call, as every time here; the error and time of every
+  candidate are in the JSON);
+* **default**: ``solve_couette(scene)`` (second order, 128 cells, every term), its true
+  error e_d, and the planned solve at rtol = e_d (clamped to the planner's range): the
+  speed-up at equal error;
+* **reductions**: the planned solve with ``reductions="always"`` wherever the criteria
+  propose one: its true error against the *full* model's reference.
+
+Outputs (:func:`write`): ``planner.json``, ``planner.md`` and the cost model measured on
+this machine, ``cost_model.json`` (``GRANPDE_COST_MODEL=.../cost_model.json`` makes the
+planner use it).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import _output
+from ..analysis.couette import solve_couette
+from ..planner import cost as cost_model
+from ..planner import plan
+from ..planner.discretisation import FIRST_CELLS, LARGEST
+from ..planner.errors import RTOL_RANGE, Profiles, difference
+from ..planner.groups import physics, reduce
+from ..solvers.steady import SteadyStateError
+from . import machine
+from . import planner_catalogue as catalogue
+
+RTOLS = (1e-2, 1e-4, 1e-6)
+
+
+def _timed(func, repeats: int):
+    """Median wall time of ``repeats`` calls after one untimed call (loading a new scene
+    structure's kernels, caches), and the last result."""
+    out = func()
+    times = []
+    for _ in range(max(1, repeats)):
+        start = time.perf_counter()
+        out = func()
+        times.append(time.perf_counter() - start)
+        if times[-1] > 1.0:
+            break
+    return float(np.median(times)), out
+
+
+def true_error(sol, ref: catalogue.Reference) -> dict:
+    err = difference(Profiles.of(sol), ref.profiles)
+    return err.as_dict() | {"value": err.value}
+
+
+def planned_row(name: str, rtol: float, repeats: int, reductions: str = "cost") -> dict:
+    """One planned solve of catalogue scene ``name`` at ``rtol``, against its reference."""
+    scene, ref = catalogue.get(name).scene, catalogue.reference(name)
+    seconds, planned = _timed(lambda: plan(scene, rtol, reductions=reductions).solve(),
+                              repeats)
+    true = true_error(planned.solution, ref)
+    est = planned.error
+    return {"scene": name, "rtol": rtol, "reductions": reductions, "seconds": seconds,
+            "order": planned.plan.order, "cells": planned.grids[-1],
+            "grids": list(planned.grids),
+            "reduced": [d.topic for d in planned.plan.reductions],
+            "estimate": est.as_dict(), "true": true, "met": planned.met,
+            "reliable": planned.reliable, "why": planned.why,
+            "history": list(planned.history),
+            "within": true["value"] <= rtol,
+            "judged": ref.error.value <= catalogue.JUDGED * rtol,
+            # within the reference's own error, the estimate bounds the true error: of the
+            # larger of stress and profiles (what rtol bounds), and of each
+            "bounds": true["value"] <= est.value + ref.error.value,
+            "bounds_stress": true["stress"] <= est.stress + ref.error.stress,
+            "bounds_profiles": true["profiles"] <= est.profiles + ref.error.profiles}
+
+
+def _subsets(scene, rtol: float) -> list[tuple[str, ...]]:
+    proposed = [d for d in physics(scene, rtol) if d.reduces]
+    return [tuple(d.topic for d in combo) for k in range(len(proposed) + 1)
+            for combo in itertools.combinations(proposed, k)], proposed
+
+
+def candidates(name: str, repeats: int, rtol_min: float = min(RTOLS)) -> list[dict]:
+    """Every candidate (order, cells, reductions) of scene ``name`` up to the first grid
+    meeting ``rtol_min`` per order and reduction set (the larger ones cost more), timed and
+    against the reference."""
+    scene, ref = catalogue.get(name).scene, catalogue.reference(name)
+    rows = []
+    topics_seen = set()
+    for rtol in sorted(RTOLS, reverse=True):  # the proposals grow as rtol loosens
+        subsets, proposed = _subsets(scene, rtol)
+        for subset in subsets:
+            if subset in topics_seen:
+                continue
+            topics_seen.add(subset)
+            target = scene
+            for d in proposed:
+                if d.topic in subset:
+                    target = reduce(target, d)
+            for order in (2,) if target.model.has_friction else (2, 4, 6):
+                cells = FIRST_CELLS
+                while cells <= LARGEST[order]:
+                    row = {"order": order, "cells": cells, "reductions": list(subset)}
+                    candidate = target.with_(cells=cells)
+                    try:
+                        seconds, sol = _timed(lambda t=candidate, o=order:
+                                              solve_couette(t, order=o), repeats)
+                    except SteadyStateError as err:
+                        rows.append(row | {"failed": str(err)[:120]})
+                        cells *= 2
+                        continue
+                    true = true_error(sol, ref)
+                    rows.append(row | {"seconds": seconds, "true": true})
+                    if true["value"] <= rtol_min:
+                        break
+                    cells *= 2
+    return rows
+
+
+def oracle(rows: list[dict], rtol: float, proposed: set[str]) -> dict | None:
+    """The cheapest candidate meeting ``rtol`` among those with reductions in
+    ``proposed``."""
+    good = [r for r in rows if "true" in r and r["true"]["value"] <= rtol
+            and set(r["reductions"]) <= proposed]
+    return min(good, key=lambda r: r["seconds"]) if good else None
+
+
+def scene_report(name: str, repeats: int = 3, log=print) -> dict:
+    """Everything the benchmark measures for one catalogue scene."""
+    entry = catalogue.get(name)
+    start = time.perf_counter()
+    out = {"scene": name, "description": entry.description, "family": entry.family,
+           "fast": entry.fast, "planned": [], "always": [], "oracle": {}}
+    try:
+        ref = catalogue.reference(name)
+    except SteadyStateError as err:  # the scene does not solve today: reported, not judged
+        log(f"[planner] {name}: no reference ({err})")
+        return out | {"reference": {"failed": str(err)[:200]}}
+    out |= {"reference": {"method": ref.method, **ref.error.as_dict()},
+            "reference_seconds": time.perf_counter() - start}
+    if entry.family == "mu_i":
+        out["planned"] = [planned_row(name, rtol, repeats) for rtol in RTOLS]
+        return out
+    rows = candidates(name, repeats)
+    out["candidates"] = rows
+    for rtol in RTOLS:
+        row = planned_row(name, rtol, repeats)
+        out["planned"].append(row)
+        _, proposed = _subsets(entry.scene, rtol)
+        best = oracle(rows, rtol, {d.topic for d in proposed})
+        out["oracle"][str(rtol)] = best
+        row["ratio"] = row["seconds"] / best["seconds"] if best else None
+        if proposed:
+            out["always"].append(planned_row(name, rtol, repeats, "always"))
+    seconds, sol = _timed(lambda: solve_couette(entry.scene), repeats)
+    default = true_error(sol, ref)
+    rtol = min(max(default["value"], RTOL_RANGE[0]), RTOL_RANGE[1])
+    equal = planned_row(name, rtol, repeats)
+    out["default"] = {"seconds": seconds, "true": default, "planned": equal,
+                      "speedup": seconds / equal["seconds"]}
+    log(f"[planner] {name}: " + ", ".join(
+        f"rtol {r['rtol']:g}: order {r['order']} x {r['cells']}, true {r['true']['value']:.1e}"
+        f" est {r['estimate']['stress']:.1e}/{r['estimate']['profiles']:.1e}"
+        f"{'' if r['met'] else ' (flagged)'}"
+        + (f", x{r['ratio']:.2f} oracle" if r.get("ratio") else "")
+        for r in out["planned"]) + f"; default x{out['default']['speedup']:.2f}")
+    return out
+
+
+def summary(scenes: list[dict]) -> dict:
+    """Counts and ratios over every (scene, rtol) pair."""
+    every = [r for s in scenes for r in s["planned"]]
+    pairs = [r for r in every if r["judged"]]
+    misses = [r for r in pairs if not r["within"]]
+    ratios = [r["ratio"] for r in pairs if r.get("ratio")]
+    speedups = [s["default"]["speedup"] for s in scenes if "default" in s]
+    reduced = [s["default"]["speedup"] for s in scenes if "default" in s
+               and s["default"]["planned"]["reduced"]]
+    always = [r for s in scenes for r in s["always"]]
+    return {
+        "pairs": len(pairs), "within": len(pairs) - len(misses),
+        "not_judged": [f"{r['scene']} at {r['rtol']:g}" for r in every if not r["judged"]],
+        "no_reference": [s["scene"] for s in scenes if "failed" in s["reference"]],
+        "within_share": (len(pairs) - len(misses)) / len(pairs) if pairs else None,
+        "misses": [{k: r[k] for k in ("scene", "rtol", "met", "why")} for r in misses],
+        "misses_flagged": all(not r["met"] for r in misses),
+        "bounded": sum(r["bounds"] for r in pairs),
+        "bounded_stress": sum(r["bounds_stress"] for r in pairs),
+        "bounded_profiles": sum(r["bounds_profiles"] for r in pairs),
+        "flagged": sum(not r["met"] for r in pairs),
+        "ratio_median": float(np.median(ratios)) if ratios else None,
+        "ratio_worst": max(ratios) if ratios else None,
+        "speedup_median": float(np.median(speedups)) if speedups else None,
+        "speedup_with_reduction": reduced,
+        "always_pairs": len(always),
+        "always_within": sum(r["within"] for r in always),
+    }
+
+
+def run(quick: bool = False, repeats: int = 3, log=print, measure: bool = True) -> dict:
+    """The whole benchmark (``quick``: the CI subset); ``measure``: the cost model too."""
+    start = time.perf_counter()
+    info = machine.info()
+    model = cost_model.measure(repeats, log=None) if measure else cost_model.load()
+    names = [s.name for s in (catalogue.fast() if quick else catalogue.SCENES)]
+    scenes = [scene_report(n, repeats, log) for n in names]
+    return {"machine": info, "quick": quick, "repeats": repeats, "cost_model": model.as_dict(),
+            "scenes": scenes, "summary": summary(scenes),
+            "seconds": time.perf_counter() - start}
+
+
+def _e(value) -> str:
+    return "-" if value is None or (isinstance(value, float) and not math.isfinite(value)) \
+        else f"{value:.1e}"
+
+
+def markdown(report: dict) -> str:
+    """The catalogue table and the targets."""
+    s = report["summary"]
+    missed = ", ".join(f"{m['scene']} at {m['rtol']:g}" for m in s["misses"]) or "none"
+    lines = ["# Planned solves", "",
+             f"Machine: {machine.describe(report['machine'])}; medians of "
+             f"{report['repeats']} runs; {report['seconds']:.0f} s in all.", "",
+             "Error: the larger of the relative error of the inner-wall shear stress and the "
+             "max-norm of the profiles (u, T, nu) relative to their scales, against the "
+             "scene's reference. *est*: the planned result's own estimate (stress / "
+             "profiles); *bound*: it bounds the true error in both; *flag*: the result says "
+             "its tolerance is not met or its estimate unreliable. *oracle*: the cheapest "
+             "(order x cells, reductions) of an exhaustive search that meets rtol, one plain "
+             "solve; *x oracle*: planned time (planning, solves, estimate, proof) over it.",
+             "", f"- pairs within rtol: {s['within']} of {s['pairs']} "
+             f"({100 * (s['within_share'] or 0):.0f} %); misses: {missed} (all flagged: "
+             f"{s['misses_flagged']})",
+             f"- the estimate bounds the true error (within the reference's own) in "
+             f"{s['bounded']} of {s['pairs']} (the stress error in {s['bounded_stress']}, the "
+             f"profile error in {s['bounded_profiles']}); flagged: {s['flagged']}",
+             f"- planned time / oracle: median {_e(s['ratio_median'])}, worst "
+             f"{_e(s['ratio_worst'])}".replace("e+00", ""),
+             f"- speed-up against the default solve at its own error: median "
+             f"{s['speedup_median']:.2f}; where a reduction applied: "
+             + (", ".join(f"{v:.1f}" for v in s["speedup_with_reduction"]) or "none"),
+             f"- reductions taken whenever proposed (reductions='always'): "
+             f"{s['always_within']} of {s['always_pairs']} within rtol of the full model",
+             "", "| scene | rtol | planned | reduced | est stress / profiles | true | bound | "
+             "flag | time [ms] | oracle | oracle [ms] | x oracle |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for sc in report["scenes"]:
+        for r in sc["planned"]:
+            best = sc["oracle"].get(str(r["rtol"]))
+            if best:
+                red = f" ({', '.join(best['reductions'])})" if best["reductions"] else ""
+                o = (f"{best['order']} x {best['cells']}{red} | {best['seconds'] * 1e3:.2f} | "
+                     f"{r['ratio']:.2f}")
+            else:
+                o = "- | - | -"
+            lines.append(
+                f"| {sc['scene']} | {r['rtol']:g} | {r['order'] or 'exact'} x {r['cells']} | "
+                f"{', '.join(r['reduced']) or '-'} | {_e(r['estimate']['stress'])} / "
+                f"{_e(r['estimate']['profiles'])} | {_e(r['true']['value'])} | "
+                f"{'yes' if r['bounds'] else 'no'} | {'' if r['met'] else 'flag'} | "
+                f"{r['seconds'] * 1e3:.2f} | {o} |")
+    lines += ["", "Against the default solve (second order, 128 cells, every term), the "
+              "planned solve at the default's own true error:", "",
+              "| scene | default error | default [ms] | planned | planned [ms] | speed-up |",
+              "|---|---|---|---|---|---|"]
+    for sc in report["scenes"]:
+        d = sc.get("default")
+        if d:
+            p = d["planned"]
+            lines.append(f"| {sc['scene']} | {_e(d['true']['value'])} | "
+                         f"{d['seconds'] * 1e3:.2f} | {p['order']} x {p['cells']}"
+                         f"{' (' + ', '.join(p['reduced']) + ')' if p['reduced'] else ''} | "
+                         f"{p['seconds'] * 1e3:.2f} | {d['speedup']:.2f} |")
+    always = [r for sc in report["scenes"] for r in sc["always"]]
+    if always:
+        lines += ["", "Every proposed reduction taken (reductions='always'), against the full "
+                  "model's reference:", "",
+                  "| scene | rtol | reduced | planned | true | within | flag | re-done |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in always:
+            lines.append(f"| {r['scene']} | {r['rtol']:g} | {', '.join(r['reduced']) or '-'} "
+                         f"| {r['order']} x {r['cells']} | {_e(r['true']['value'])} | "
+                         f"{'yes' if r['within'] else 'no'} | {'' if r['met'] else 'flag'} | "
+                         f"{'; '.join(r['history']) or '-'} |")
+    return "\n".join(lines) + "\n"
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write(report: dict, out_dir) -> dict[str, Path]:
+    """Write planner.json, planner.md and cost_model.json into ``out_dir``."""
+    out = _output.prepare_folder(out_dir)
+    paths = {"planner_json": out / "planner.json", "planner_md": out / "planner.md",
+             "cost_model": out / "cost_model.json"}
+    _output.write_json(paths["planner_json"], _jsonable(report), indent=1)
+    _output.write_text(paths["planner_md"], markdown(report))
+    _output.write_json(paths["cost_model"], report["cost_model"], indent=1)
+    return paths

@@ -1,0 +1,50 @@
+"""The plan and the planned solution as short tables a user can read (``--explain``)."""
+
+from __future__ import annotations
+
+import math
+
+
+def _num(value) -> str:
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else \
+        f"{value:.2g}"
+
+
+def plan_table(plan) -> str:
+    """One line per decision: topic, choice, the number and its threshold, why."""
+    lines = [f"plan for rtol {plan.rtol:g} (inner-wall stress and profiles, relative):",
+             f"  {'topic':<15s} {'choice':<44s} {'number':<16s} {'value':>8s} "
+             f"{'limit':>8s}  why"]
+    for d in plan.decisions:
+        number = d.group + (f" (effect {_num(d.effect)})" if d.effect == d.effect and
+                            d.effect and d.group else "")
+        lines.append(f"  {d.topic:<15s} {d.choice:<44s} {number:<16s} {_num(d.value):>8s} "
+                     f"{_num(d.threshold):>8s}  {d.reason}")
+    return "\n".join(lines)
+
+
+def solution_table(planned) -> str:
+    """The plan as run, the estimates, the proofs, what was re-done, the verdict."""
+    plan, est = planned.plan, planned.estimate
+    lines = [plan_table(plan)]
+    grids = ", ".join(map(str, planned.grids))
+    lines.append(f"solved: order {plan.order or 'exact'} on {grids} cells in "
+                 f"{planned.seconds * 1e3:.3g} ms (planning, solves, estimate and proofs)")
+    lines.append(f"  discretisation estimate: stress {_num(est.error.stress)}, profiles "
+                 f"{_num(est.error.profiles)} ({est.method}"
+                 + (f", observed order {est.observed_order:.2g}"
+                    if est.observed_order == est.observed_order else "") + ")")
+    for topic, proof in planned.proofs.items():
+        how = ("the full model holds at the reduced solution" if not proof.newton else
+               "one Newton step of the full model")
+        lines.append(f"  {topic} reduction: full-model residual {_num(proof.residual)}; "
+                     f"{how}: stress {_num(proof.error.stress)}, profiles "
+                     f"{_num(proof.error.profiles)}")
+    for step in planned.history:
+        lines.append(f"  re-done: {step}")
+    err = planned.error
+    verdict = ("met" if planned.met else "NOT MET: " + planned.why if planned.why else
+               "NOT MET")
+    lines.append(f"estimated error: stress {_num(err.stress)}, profiles {_num(err.profiles)} "
+                 f"(largest in {err.worst_field or '-'}) against rtol {plan.rtol:g}: {verdict}")
+    return "\n".join(lines)
