@@ -129,6 +129,10 @@ def _solve_planned(scene, rtol: float, options: dict, args) -> Report:
         raise SolverFailure(str(err)) from None
     report = _couette_report(planned.solution, options, args)
     report.data["plan"] = planned.to_dict()
+    solved = planned.solution.scene.model.family
+    if solved != scene.model.family:  # the kinetic core of a frictional model
+        report.lines[0] = report.lines[0].replace(
+            f"{solved} model", f"{scene.model.family} model (solved as {solved})", 1)
     if args.explain:
         report.lines.append(planned.explain())
     else:

@@ -140,6 +140,49 @@ def oracle(rows: list[dict], rtol: float, proposed: set[str]) -> dict | None:
     return min(good, key=lambda r: r["seconds"]) if good else None
 
 
+def calibrate(names=None, grids=(32, 64, 128, 256), log=None) -> dict:
+    """Fit the planner's a priori error model (:data:`granpde.planner.discretisation.
+    ERROR_MODEL`) on the catalogue: for every kinetic scene, the second-order pilot's
+    estimate E on 16 and 32 cells and the estimate each first rung of order p on N cells
+    reports; per order, least squares of ``log(estimate) - p log(32/N)`` against
+    ``log E``. Returns ``{order: {"K": ..., "alpha": ..., "scatter": ..., "points": n}}``
+    (scatter: the standard deviation of the fit's residual, as a factor)."""
+    from ..planner.ladder import rung
+    from ..planner.solve import _estimate
+
+    names = names or [s.name for s in catalogue.SCENES if s.scene.model.is_kinetic]
+    rows = {2: [], 4: [], 6: []}
+    for name in names:
+        scene = catalogue.get(name).scene
+        try:
+            pilot = _estimate(rung(scene.with_(cells=32), 2), 2)
+        except SteadyStateError:
+            continue
+        if pilot is None or not pilot.reliable:
+            continue
+        for order in (2,) if scene.model.has_friction else (2, 4, 6):
+            for cells in grids:
+                try:
+                    est = _estimate(rung(scene.with_(cells=cells), order), order)
+                except SteadyStateError:
+                    continue
+                if est is not None and est.error.value > 10 * est.floor:
+                    rows[order].append((math.log(pilot.error.value),
+                                        math.log(est.error.value)
+                                        - order * math.log(FIRST_CELLS / cells)))
+        if log:
+            log(f"[calibrate] {name}: pilot {pilot.error.value:.2g}")
+    out = {}
+    for order, pts in rows.items():
+        a = np.array(pts)
+        design = np.column_stack([np.ones(len(a)), a[:, 0]])
+        coef, *_ = np.linalg.lstsq(design, a[:, 1], rcond=None)
+        resid = a[:, 1] - design @ coef
+        out[order] = {"K": float(np.exp(coef[0])), "alpha": float(coef[1]),
+                      "scatter": float(np.exp(resid.std())), "points": len(a)}
+    return out
+
+
 def scene_report(name: str, repeats: int = 3, log=print) -> dict:
     """Everything the benchmark measures for one catalogue scene."""
     entry = catalogue.get(name)
@@ -165,6 +208,10 @@ def scene_report(name: str, repeats: int = 3, log=print) -> dict:
         best = oracle(rows, rtol, {d.topic for d in proposed})
         out["oracle"][str(rtol)] = best
         row["ratio"] = row["seconds"] / best["seconds"] if best else None
+        same = [c for c in rows if "seconds" in c and c["order"] == row["order"]
+                and c["cells"] == row["cells"] and set(c["reductions"]) == set(row["reduced"])]
+        # the plan's choice as one plain solve, over the cheapest: how well it chose
+        row["choice_ratio"] = same[0]["seconds"] / best["seconds"] if best and same else None
         if proposed:
             out["always"].append(planned_row(name, rtol, repeats, "always"))
     seconds, sol = _timed(lambda: solve_couette(entry.scene), repeats)
@@ -188,6 +235,7 @@ def summary(scenes: list[dict]) -> dict:
     pairs = [r for r in every if r["judged"]]
     misses = [r for r in pairs if not r["within"]]
     ratios = [r["ratio"] for r in pairs if r.get("ratio")]
+    choices = [r["choice_ratio"] for r in pairs if r.get("choice_ratio")]
     speedups = [s["default"]["speedup"] for s in scenes if "default" in s]
     reduced = [s["default"]["speedup"] for s in scenes if "default" in s
                and s["default"]["planned"]["reduced"]]
@@ -205,6 +253,12 @@ def summary(scenes: list[dict]) -> dict:
         "flagged": sum(not r["met"] for r in pairs),
         "ratio_median": float(np.median(ratios)) if ratios else None,
         "ratio_worst": max(ratios) if ratios else None,
+        "ratio_by_rtol": {str(t): float(np.median([r["ratio"] for r in pairs
+                                                   if r["rtol"] == t and r.get("ratio")]))
+                          for t in RTOLS if any(r["rtol"] == t and r.get("ratio")
+                                                for r in pairs)},
+        "choice_median": float(np.median(choices)) if choices else None,
+        "choice_worst": max(choices) if choices else None,
         "speedup_median": float(np.median(speedups)) if speedups else None,
         "speedup_with_reduction": reduced,
         "always_pairs": len(always),
@@ -249,8 +303,12 @@ def markdown(report: dict) -> str:
              f"- the estimate bounds the true error (within the reference's own) in "
              f"{s['bounded']} of {s['pairs']} (the stress error in {s['bounded_stress']}, the "
              f"profile error in {s['bounded_profiles']}); flagged: {s['flagged']}",
-             f"- planned time / oracle: median {_e(s['ratio_median'])}, worst "
-             f"{_e(s['ratio_worst'])}".replace("e+00", ""),
+             f"- planned time / oracle: median {s['ratio_median']:.2f}, worst "
+             f"{s['ratio_worst']:.2f}; median by rtol: "
+             + ", ".join(f"{float(k):g}: {v:.2f}" for k, v in s["ratio_by_rtol"].items()),
+             f"- the plan's final (order, cells, reductions) as one plain solve / oracle (how "
+             f"well it chose; the rest is the price of the estimate and the proof): median "
+             f"{s['choice_median']:.2f}, worst {s['choice_worst']:.2f}",
              f"- speed-up against the default solve at its own error: median "
              f"{s['speedup_median']:.2f}; where a reduction applied: "
              + (", ".join(f"{v:.1f}" for v in s["speedup_with_reduction"]) or "none"),
@@ -300,20 +358,10 @@ def markdown(report: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def write(report: dict, out_dir) -> dict[str, Path]:
     """Write planner.json, planner.md and cost_model.json into ``out_dir``."""
+    from .workprecision import _jsonable
+
     out = _output.prepare_folder(out_dir)
     paths = {"planner_json": out / "planner.json", "planner_md": out / "planner.md",
              "cost_model": out / "cost_model.json"}

@@ -3,15 +3,16 @@ r"""The discretisation of a plan: the cheapest (order, cells) predicted to meet 
 **A priori error model.** The second-order error of a Couette cell on 32 cells,
 :math:`E`, scales like the square of the grid spacing over the conduction length,
 :math:`E \approx C_E(\lambda/32)^2` with :math:`\lambda = W/\ell` (:data:`PRIOR`), less
-in nearly planar cells (:func:`curvature`); the
-error of order p on N cells then follows
-:math:`e_p(N) = K_p E^{\alpha_p}(32/N)^p` (:data:`ERROR_MODEL`). The constants were fitted
-on the planner's catalogue (:mod:`granpde.bench.planner_catalogue`: the errors of orders
-2, 4 and 6 on 32 to 2048 cells against its references, by least squares in the logarithm)
-and set to the 80th percentile of the fit's scatter, so that four times in five the first
-solve is fine enough (the scatter is a factor 1.3, 2.5 and 5 for the orders 2, 4 and 6).
-The model only decides where to start: the a posteriori estimate decides whether the
-solve is good enough, and refines it where it is not.
+in nearly planar cells (:func:`curvature`). What a plan must meet is the estimate its
+first rung will report (:mod:`granpde.planner.errors`), and that follows
+:math:`\hat e_p(N) = K_p E^{\alpha_p}(32/N)^p` (:data:`ERROR_MODEL`), with E the
+estimate of a second-order pilot on 16 and 32 cells. The constants are least-squares fits
+in the logarithm on the planner's catalogue (:func:`granpde.bench.planner.calibrate`: the
+estimates of first rungs of orders 2, 4 and 6 on 32 to 256 cells; the scatter about the
+fits is a factor 1.8, 2.0 and 2.4), medians, since a first rung predicted too coarse costs
+a refinement and one predicted too fine a finer grid, alike. The model only decides where
+to start: the a posteriori estimate decides whether the solve is good enough, and refines
+it where it is not.
 
 **Cost.** Each candidate's time comes from the measured :mod:`~granpde.planner.cost`
 model: its first rung (the solve and its estimate's coarser grid) and, where the plan
@@ -28,10 +29,12 @@ from ..schema.limits import MAX_CELLS_HIGH_ORDER
 from .cost import CostModel
 from .groups import conduction_length, reference_fraction
 
-#: order -> (K_p, alpha_p) of e_p(N) = K_p E^alpha_p (32 / N)^p
-ERROR_MODEL = {2: (0.6, 1.0), 4: (0.09, 1.34), 6: (0.25, 2.22)}
-#: C_E of the second-order level E = C_E (lambda / 32)^2 on 32 cells
-PRIOR = 0.5
+#: order -> (K_p, alpha_p) of the estimate K_p E^alpha_p (32 / N)^p of a first rung
+#: (:func:`granpde.bench.planner.calibrate` on the catalogue, medians)
+ERROR_MODEL = {2: (0.79, 1.03), 4: (0.098, 1.32), 6: (0.076, 2.0)}
+#: C_E of the second-order level E = C_E (lambda / 32)^2 on 32 cells: the median of the
+#: pilots' E / (lambda / 32)^2 over the curved cells of the catalogue (0.09 to 1.2)
+PRIOR = 0.35
 #: W / r_i of the catalogue's base cell, below which the level falls (:func:`curvature`):
 #: the measured level was 0.023 (lambda/32)^2 at W / r_i = 1e-3 and 0.007 at 4e-3 against
 #: a median of 0.33 in the curved cells
@@ -88,7 +91,8 @@ def coarsest(scene: Couette) -> int:
 
 
 def predicted(order: int, cells: int, level_: float) -> float:
-    """e_p(N) of the a priori model for the second-order level ``level_``."""
+    """The estimate a first rung of ``order`` on ``cells`` cells is predicted to report,
+    for the second-order level ``level_``."""
     k, alpha = ERROR_MODEL[order]
     return k * level_**alpha * (FIRST_CELLS / cells) ** order
 

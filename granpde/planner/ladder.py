@@ -35,9 +35,17 @@ def rung(scene: Couette, order: int, *, coarsest: int = COARSEST, estimate: bool
         sol = _second(scene, coarsest, options)
         return [*sol.coarser()[-2:], sol] if estimate else [sol]
     base = _second(scene.with_(cells=scene.cells // 2), coarsest, options)
+    return on_base(base, order, estimate=estimate, **options)
+
+
+def on_base(base: CouetteSolution, order: int, *, estimate: bool = True,
+            **options) -> list[CouetteSolution]:
+    """Order ``order`` on twice the cells of a second-order solution ``base``, and (with
+    ``estimate``) the order on the base's grid: the grids of its estimate."""
     sol = refined(base, order, **options)
     if sol is None:  # a base too coarse for Newton: the scene's own grid first
-        sol = solve_couette(scene, order=order, **options)
+        sol = solve_couette(base.scene.with_(cells=2 * base.scene.cells), order=order,
+                            **options)
     if not estimate:
         return [sol]
     coarse = partner(base, order, **options)

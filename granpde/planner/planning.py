@@ -50,6 +50,9 @@ class Plan:
     cost: CostModel | None = field(default=None, repr=False, compare=False)
     #: the coarsest grid of its sequence (:func:`~.discretisation.coarsest`)
     coarsest: int = 16
+    #: the second-order error level on 32 cells it was planned for (a priori, or measured
+    #: by a pilot: :func:`~.discretisation.level`)
+    level: float = float("nan")
 
     @property
     def cells(self) -> int:
@@ -118,27 +121,32 @@ def plan(scene: Couette, rtol: float = 1e-4, *, reductions: str = "cost",
     taken = _taken(scene, proposed, reductions, rtol, cost, lv)
     decided = [d if d.topic in taken or not d.reduces else _kept(d, reductions)
                for d in proposed]
-    return make(scene, rtol, (*decided, dimension), reductions, cost, level_=lv)
+    return make(scene, rtol, (*decided, dimension), reductions, cost, level_=lv,
+                measured=False)
 
 
 def make(scene: Couette, rtol: float, decisions, reductions: str, cost: CostModel,
-         orders: tuple[int, ...] | None = None, level_: float | None = None) -> Plan:
+         orders: tuple[int, ...] | None = None, level_: float | None = None,
+         measured: bool = True) -> Plan:
     """The plan of these physics decisions (the discretisation chosen for the scene they
-    leave; ``orders``: only these; ``level_``: the a priori error level,
-    :func:`~granpde.planner.discretisation.level`, of the full scene by default)."""
+    leave; ``orders``: only these; ``level_``: the error level,
+    :func:`~granpde.planner.discretisation.level` of the full scene by default, or a
+    pilot's where ``measured``)."""
     target = scene
     for d in decisions:
         if d.reduces:
             target = reduce(target, d)
     first = coarsest(scene)
-    draft = Plan(scene, rtol, tuple(decisions), target, 2, None, reductions, cost, first)
-    proofs = len(draft.reductions)
     lv = level(scene) if level_ is None else level_
+    draft = Plan(scene, rtol, tuple(decisions), target, 2, None, reductions, cost, first, lv)
+    proofs = len(draft.reductions)
     options = [c for c in candidates(target, cost, proofs=proofs, level_=lv, first=2 * first)
                if orders is None or c.order in orders]
     best, meets = choose(options, draft.discretisation_target)
+    source = "measured by a pilot" if measured and level_ is not None else "a priori"
     reason = (f"predicted error {best.error:.2g} <= {draft.discretisation_target:.2g} in "
-              f"{best.seconds * 1e3:.3g} ms, the cheapest of {len(options)} candidates"
+              f"{best.seconds * 1e3:.3g} ms, the cheapest of {len(options)} candidates "
+              f"(second-order level {lv:.2g} on 32 cells, {source})"
               if meets else f"no candidate is predicted below "
               f"{draft.discretisation_target:.2g}: the most accurate one")
     grid = Decision("discretisation", best.label, "predicted error", best.error,
@@ -170,7 +178,9 @@ def _taken(scene: Couette, physics, reductions: str, rtol: float, cost: CostMode
 
 
 def _kept(d: Decision, reductions: str) -> Decision:
-    why = ("reductions off" if reductions == "never" else
-           "the solver runs the same unknowns at the same cost without it")
+    """A proposed reduction not taken: the number still says it could go."""
+    why = ("reductions='never'" if reductions == "never" else
+           "without it the solver runs the same unknowns at the same cost: no faster")
     choice = {"temperature": "conduction", "centrifugal": "kept", "friction": "kept"}[d.topic]
-    return replace(d, choice=f"{choice} (could go: {why})", reduces=False)
+    return replace(d, choice=f"{choice} (could go)", reason=f"{d.reason}; kept: {why}",
+                   reduces=False)

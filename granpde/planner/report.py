@@ -11,15 +11,22 @@ def _num(value) -> str:
 
 
 def plan_table(plan) -> str:
-    """One line per decision: topic, choice, the number and its threshold, why."""
-    lines = [f"plan for rtol {plan.rtol:g} (inner-wall stress and profiles, relative):",
-             f"  {'topic':<15s} {'choice':<44s} {'number':<16s} {'value':>8s} "
-             f"{'limit':>8s}  why"]
+    """One line per decision: topic, choice, the number that decided it against its
+    limit, why."""
+    rows = []
     for d in plan.decisions:
-        number = d.group + (f" (effect {_num(d.effect)})" if d.effect == d.effect and
-                            d.effect and d.group else "")
-        lines.append(f"  {d.topic:<15s} {d.choice:<44s} {number:<16s} {_num(d.value):>8s} "
-                     f"{_num(d.threshold):>8s}  {d.reason}")
+        number = f"{d.group} {_num(d.value)}" if d.group else "-"
+        if d.effect == d.effect and d.effect and d.group:
+            number += f" (effect {_num(d.effect)})"
+        limit = _num(d.threshold) if d.threshold == d.threshold else "-"
+        rows.append((d.topic, d.choice, number, limit, d.reason))
+    widths = [max(len(r[i]) for r in [("topic", "choice", "number", "limit", ""), *rows])
+              for i in range(4)]
+    lines = [f"plan for rtol {plan.rtol:g} (inner-wall stress and profiles, relative):"]
+    for row in [("topic", "choice", "number", "limit", "why"), *rows]:
+        lines.append("  " + "  ".join(f"{c:<{w}s}" for c, w in zip(row, widths,
+                                                                   strict=False))
+                     + f"  {row[4]}")
     return "\n".join(lines)
 
 

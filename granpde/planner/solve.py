@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 from ..analysis.couette import solve_couette
 from ..solvers.steady import TOL, SteadyStateError
 from . import ladder
-from .discretisation import LARGEST, next_cells
+from .discretisation import FIRST_CELLS, LARGEST, candidates, next_cells
 from .errors import ZERO, Error, Estimate, Profiles, pair_estimate
 from .groups import restore
 from .planning import EXACT, Plan, make
@@ -28,6 +28,11 @@ from .proof import Proof, prove
 
 #: most refinements of one plan's grid
 MAX_REFINEMENTS = 5
+#: a second-order pilot is tried where its estimate is predicted within this factor of the
+#: target: the scatter of the second-order estimate about its model (1.8), so that it
+#: stands a fair chance; a failed pilot costs its solves (a factor 10 made the catalogue's
+#: median planned time 2.1 times the cheapest at rtol 1e-4, pilots failing)
+PILOT_FACTOR = 2.0
 #: a tolerance below this many times an estimate's floor cannot be told from round-off
 RESOLVABLE = 10.0
 #: what a plan carries again where a reduction is undone
@@ -85,7 +90,7 @@ def execute(plan: Plan, **options) -> PlannedSolution:
     current = plan
     while True:
         try:
-            grids, estimate = _discretise(current, history, options)
+            current, grids, estimate = _discretise(current, history, options)
         except SteadyStateError as err:
             if not current.reductions:
                 raise
@@ -118,18 +123,19 @@ def execute(plan: Plan, **options) -> PlannedSolution:
 
 
 def _discretise(plan: Plan, history: list[str], options: dict):
-    """The plan's rungs and the estimate of the last one, refined to the target."""
-    target, order = plan.discretisation_target, plan.order
+    """The plan as run, its rungs and the estimate of the last one, refined to the
+    target."""
     try:
-        grids = ladder.rung(plan.target, order, coarsest=plan.coarsest, **options)
+        plan, grids = _first_rung(plan, history, options)
     except (SteadyStateError, ValueError) as err:
-        if order == 2:
+        if plan.order == 2:
             raise
-        history.append(f"order {order} on {plan.cells} cells did not solve ({err}): "
+        history.append(f"order {plan.order} on {plan.cells} cells did not solve ({err}): "
                        "planned again at order 2")
         return _discretise(make(plan.scene, plan.rtol, plan.decisions[:-1],
                                 plan.reductions_mode, plan.cost, orders=(2,)),
                            history, options)
+    target, order = plan.discretisation_target, plan.order
     estimate = _estimate(grids, order)
     for _ in range(MAX_REFINEMENTS):
         cells = grids[-1].scene.cells
@@ -148,7 +154,64 @@ def _discretise(plan: Plan, history: list[str], options: dict):
         while grids[-1].scene.cells < goal:
             grids.append(ladder.refined_or_solved(grids[-1], **options))
         estimate = _estimate(grids, order)
-    return grids, estimate or _unestimated(grids)
+    return _as_run(plan, order, grids[-1].scene.cells), grids, estimate or _unestimated(grids)
+
+
+def _first_rung(plan: Plan, history: list[str], options: dict):
+    """The plan (as the pilot leaves it) and its first grids. A high-order plan whose
+    cheapest second-order candidate is cheaper and predicted within :data:`PILOT_FACTOR`
+    of the target solves that first: where its estimate meets the target it is the
+    answer; otherwise its measured error level plans the discretisation again, and its
+    grids are the base of the high-order solve where they can be."""
+    if plan.order == 2:
+        return plan, ladder.rung(plan.target, 2, coarsest=plan.coarsest, **options)
+    trial = _pilot(plan)
+    if trial is None:
+        return plan, ladder.rung(plan.target, plan.order, coarsest=plan.coarsest, **options)
+    grids = ladder.rung(plan.target.with_(cells=trial.cells), 2, coarsest=plan.coarsest,
+                        **options)
+    est = _estimate(grids, 2)
+    if est is None or not est.reliable:
+        history.append(f"second-order pilot on {trial.cells} cells: no reliable estimate: "
+                       f"{plan.decision('discretisation').choice} as planned")
+        return plan, ladder.rung(plan.target, plan.order, coarsest=plan.coarsest, **options)
+    if est.error.value <= plan.discretisation_target:
+        history.append(f"second-order pilot on {trial.cells} cells: estimated error "
+                       f"{est.error.value:.2g} meets the target: kept")
+        return _as_run(plan, 2, trial.cells), grids
+    measured = est.error.value * (trial.cells / FIRST_CELLS) ** 2
+    again = make(plan.scene, plan.rtol, plan.decisions[:-1], plan.reductions_mode,
+                 plan.cost, level_=measured)
+    history.append(f"second-order pilot on {trial.cells} cells: error level {measured:.2g} "
+                   f"on 32 cells against {plan.level:.2g} predicted: planned again, "
+                   f"{again.decision('discretisation').choice}")
+    if again.order == 2:
+        return again, grids
+    bases = [g for g in grids if 2 * g.scene.cells == again.cells]
+    if bases:
+        return again, ladder.on_base(bases[-1], again.order, **options)
+    return again, ladder.rung(again.target, again.order, coarsest=again.coarsest, **options)
+
+
+def _pilot(plan: Plan):
+    """The cheapest second-order candidate cheaper than the plan's and predicted within
+    :data:`PILOT_FACTOR` of its target, if any."""
+    options = [c for c in candidates(plan.target, plan.cost, proofs=len(plan.reductions),
+                                     level_=plan.level, first=2 * plan.coarsest)
+               if c.order == 2 and c.seconds < plan.predicted.seconds
+               and c.error <= PILOT_FACTOR * plan.discretisation_target]
+    return min(options, key=lambda c: c.seconds) if options else None
+
+
+def _as_run(plan: Plan, order: int, cells: int) -> Plan:
+    """The plan with the discretisation it ended with."""
+    if order == plan.order and cells == plan.cells:
+        return plan
+    last = plan.decisions[-1]
+    ran = replace(last, choice=f"order {order} on {cells} cells",
+                  reason=f"{last.reason}; ran as order {order} on {cells} cells")
+    return replace(plan, decisions=(*plan.decisions[:-1], ran), order=order,
+                   target=plan.target.with_(cells=cells))
 
 
 def _estimate(grids, order: int) -> Estimate | None:
