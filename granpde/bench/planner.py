@@ -61,6 +61,20 @@ def _timed(func, repeats: int):
     return float(np.median(times)), out
 
 
+def side_by_side(funcs, repeats: int) -> list[float]:
+    """Median wall times of ``funcs`` run in turn ``repeats`` times (after one untimed
+    round): a ratio of two of them sees the same load on a shared machine."""
+    for func in funcs:
+        func()
+    times = [[] for _ in funcs]
+    for _ in range(max(1, repeats)):
+        for func, out in zip(funcs, times, strict=True):
+            start = time.perf_counter()
+            func()
+            out.append(time.perf_counter() - start)
+    return [float(np.median(t)) for t in times]
+
+
 def true_error(sol, ref: catalogue.Reference) -> dict:
     err = difference(Profiles.of(sol), ref.profiles)
     return err.as_dict() | {"value": err.value}
@@ -202,22 +216,21 @@ def scene_report(name: str, repeats: int = 3, log=print) -> dict:
     rows = candidates(name, repeats)
     out["candidates"] = rows
     for rtol in RTOLS:
-        row = planned_row(name, rtol, repeats)
+        row = planned_row(name, rtol, 1)  # timed again beside the oracle (_ratios)
         out["planned"].append(row)
         _, proposed = _subsets(entry.scene, rtol)
         best = oracle(rows, rtol, {d.topic for d in proposed})
         out["oracle"][str(rtol)] = best
-        row["ratio"] = row["seconds"] / best["seconds"] if best else None
-        same = [c for c in rows if "seconds" in c and c["order"] == row["order"]
-                and c["cells"] == row["cells"] and set(c["reductions"]) == set(row["reduced"])]
-        # the plan's choice as one plain solve, over the cheapest: how well it chose
-        row["choice_ratio"] = same[0]["seconds"] / best["seconds"] if best and same else None
+        if best:  # planned, the oracle and the plan's choice timed in turn
+            _ratios(row, best, entry.scene, proposed, rtol, repeats)
         if proposed:
             out["always"].append(planned_row(name, rtol, repeats, "always"))
-    seconds, sol = _timed(lambda: solve_couette(entry.scene), repeats)
-    default = true_error(sol, ref)
+    default = true_error(solve_couette(entry.scene), ref)
     rtol = min(max(default["value"], RTOL_RANGE[0]), RTOL_RANGE[1])
-    equal = planned_row(name, rtol, repeats)
+    equal = planned_row(name, rtol, 1)
+    seconds, equal["seconds"] = side_by_side(
+        [lambda: solve_couette(entry.scene),
+         lambda: plan(entry.scene, rtol).solve()], repeats)
     out["default"] = {"seconds": seconds, "true": default, "planned": equal,
                       "speedup": seconds / equal["seconds"]}
     log(f"[planner] {name}: " + ", ".join(
@@ -227,6 +240,26 @@ def scene_report(name: str, repeats: int = 3, log=print) -> dict:
         + (f", x{r['ratio']:.2f} oracle" if r.get("ratio") else "")
         for r in out["planned"]) + f"; default x{out['default']['speedup']:.2f}")
     return out
+
+
+def _ratios(row: dict, best: dict, scene, proposed, rtol: float, repeats: int) -> None:
+    """The planned solve against the oracle, and the plan's own choice as one plain solve
+    against the oracle, each pair timed side by side."""
+    def plain(order, cells, topics):
+        target = scene
+        for d in proposed:
+            if d.topic in topics:
+                target = reduce(target, d)
+        target = target.with_(cells=cells)
+        return lambda: solve_couette(target, order=order)
+
+    best_run = plain(best["order"], best["cells"], best["reductions"])
+    planned_run, choice_run = (lambda: plan(scene, rtol).solve(),
+                               plain(row["order"], row["cells"], row["reduced"]))
+    planned_s, oracle_s, choice_s = side_by_side([planned_run, best_run, choice_run],
+                                                 repeats)
+    row.update(seconds=planned_s, oracle_seconds=oracle_s, ratio=planned_s / oracle_s,
+               choice_ratio=choice_s / oracle_s)
 
 
 def summary(scenes: list[dict]) -> dict:
@@ -266,7 +299,7 @@ def summary(scenes: list[dict]) -> dict:
     }
 
 
-def run(quick: bool = False, repeats: int = 3, log=print, measure: bool = True) -> dict:
+def run(quick: bool = False, repeats: int = 5, log=print, measure: bool = True) -> dict:
     """The whole benchmark (``quick``: the CI subset); ``measure``: the cost model too."""
     start = time.perf_counter()
     info = machine.info()
@@ -293,10 +326,13 @@ def markdown(report: dict) -> str:
              "Error: the larger of the relative error of the inner-wall shear stress and the "
              "max-norm of the profiles (u, T, nu) relative to their scales, against the "
              "scene's reference. *est*: the planned result's own estimate (stress / "
-             "profiles); *bound*: it bounds the true error in both; *flag*: the result says "
+             "profiles); *bound*: the larger of the two bounds the true error (within the "
+             "reference's own error); *flag*: the result says "
              "its tolerance is not met or its estimate unreliable. *oracle*: the cheapest "
              "(order x cells, reductions) of an exhaustive search that meets rtol, one plain "
-             "solve; *x oracle*: planned time (planning, solves, estimate, proof) over it.",
+             "solve; *x oracle*: planned time (planning, solves, estimate, proof) over it, "
+             "the two timed in turn (medians). A pair whose reference's own error exceeds "
+             f"{catalogue.JUDGED:g} rtol is not judged (listed).",
              "", f"- pairs within rtol: {s['within']} of {s['pairs']} "
              f"({100 * (s['within_share'] or 0):.0f} %); misses: {missed} (all flagged: "
              f"{s['misses_flagged']})",
@@ -322,8 +358,8 @@ def markdown(report: dict) -> str:
             best = sc["oracle"].get(str(r["rtol"]))
             if best:
                 red = f" ({', '.join(best['reductions'])})" if best["reductions"] else ""
-                o = (f"{best['order']} x {best['cells']}{red} | {best['seconds'] * 1e3:.2f} | "
-                     f"{r['ratio']:.2f}")
+                o = (f"{best['order']} x {best['cells']}{red} | "
+                     f"{r['oracle_seconds'] * 1e3:.2f} | {r['ratio']:.2f}")
             else:
                 o = "- | - | -"
             lines.append(
