@@ -108,9 +108,22 @@ class Decision:
 # -- the homogeneous-shear state ---------------------------------------------------------
 def reference_fraction(scene: Couette) -> float:
     """The fill, or the dense-branch homogeneous-shear fraction at the imposed pressure and
-    the mean shear rate."""
+    the mean shear rate (kept per scene: a plan asks for it several times)."""
     if scene.fill is not None:
         return float(scene.fill)
+    held = _FRACTIONS.get(id(scene))
+    if held is None or held[0] is not scene:
+        if len(_FRACTIONS) >= 32:
+            _FRACTIONS.pop(next(iter(_FRACTIONS)))
+        held = _FRACTIONS[id(scene)] = (scene, _fraction_at_pressure(scene))
+    return held[1]
+
+
+#: id(scene) -> (scene, its reference fraction): the scene is held, so its id stays its own
+_FRACTIONS: dict[int, tuple] = {}
+
+
+def _fraction_at_pressure(scene: Couette) -> float:
     m = scene.model
     nus = np.linspace(1e-3, m.nu_max * (1.0 - 1e-6), _TABLE)
     excess = homogeneous_pressure(scene, nus) - scene.pressure

@@ -69,7 +69,8 @@ class PlannedSolution:
         return solution_table(self)
 
     def to_dict(self) -> dict:
-        return {"rtol": self.plan.rtol, "met": self.met, "reliable": self.reliable,
+        return {"scene": self.first.scene.describe(), "rtol": self.plan.rtol,
+                "met": self.met, "reliable": self.reliable,
                 "why": self.why, "error": self.error.as_dict(),
                 "estimate": self.estimate.as_dict(),
                 "proofs": {k: v.as_dict() for k, v in self.proofs.items()},
