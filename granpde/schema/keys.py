@@ -143,7 +143,8 @@ NUMERICS = Section("numerics", (
         choices=ORDERS, families=KINETIC),
     Key("rtol", NUMBER, "planned solve: granpde picks the physics, the order and the cells "
         "for this relative tolerance of the inner-wall stress and the profiles, and proves it "
-        "(order and cells are then the planner's)", range=Range(*RTOL_RANGE), example=1e-4),
+        "(order and cells are then the planner's)", range=Range(*RTOL_RANGE),
+        families=KINETIC, example=1e-4),
 ), "grid and steady solver")
 
 # -- model keys, read from the factories and closure registries -------------------------
