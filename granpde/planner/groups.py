@@ -111,16 +111,23 @@ def reference_fraction(scene: Couette) -> float:
     the mean shear rate (kept per scene: a plan asks for it several times)."""
     if scene.fill is not None:
         return float(scene.fill)
-    held = _FRACTIONS.get(id(scene))
-    if held is None or held[0] is not scene:
-        if len(_FRACTIONS) >= 32:
-            _FRACTIONS.pop(next(iter(_FRACTIONS)))
-        held = _FRACTIONS[id(scene)] = (scene, _fraction_at_pressure(scene))
-    return held[1]
+    return _kept_for(_FRACTIONS, scene, _fraction_at_pressure)
 
 
-#: id(scene) -> (scene, its reference fraction): the scene is held, so its id stays its own
+#: id(scene) -> (scene, its reference fraction); id(model) -> (model, its kinetic core)
 _FRACTIONS: dict[int, tuple] = {}
+_CORES: dict[int, tuple] = {}
+
+
+def _kept_for(cache: dict, obj, compute):
+    """``compute(obj)``, kept per immutable object (the object is held with its value, so
+    its id stays its own; at most 32 kept)."""
+    held = cache.get(id(obj))
+    if held is None or held[0] is not obj:
+        if len(cache) >= 32:
+            cache.pop(next(iter(cache)))
+        held = cache[id(obj)] = (obj, compute(obj))
+    return held[1]
 
 
 def _fraction_at_pressure(scene: Couette) -> float:
@@ -226,16 +233,7 @@ def kinetic_core(model: models.Model) -> models.Model | None:
     immutable): a new model object packs its runtime vectors again (~1.5 ms)."""
     if not model.has_friction:
         return model
-    held = _CORES.get(id(model))
-    if held is None or held[0] is not model:
-        if len(_CORES) >= 32:
-            _CORES.pop(next(iter(_CORES)))
-        held = _CORES[id(model)] = (model, _core(model))
-    return held[1]
-
-
-#: id(model) -> (model, its kinetic core): the model is held, so its id stays its own
-_CORES: dict[int, tuple] = {}
+    return _kept_for(_CORES, model, _core)
 
 
 def _core(model: models.Model) -> models.Model | None:

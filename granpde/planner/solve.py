@@ -21,7 +21,7 @@ from ..analysis.couette import solve_couette
 from ..solvers.steady import TOL, SteadyStateError
 from . import ladder
 from .discretisation import FIRST_CELLS, LARGEST, candidates, next_cells
-from .errors import ZERO, Error, Estimate, Profiles, pair_estimate
+from .errors import NOISE, ZERO, Error, Estimate, Profiles, pair_estimate
 from .groups import restore
 from .planning import EXACT, Plan, make
 from .proof import Proof, prove
@@ -113,11 +113,11 @@ def execute(plan: Plan, **options) -> PlannedSolution:
         reliable = False
         why = (f"rtol {plan.rtol:g} is within {RESOLVABLE:g} times the round-off of the "
                f"solved states ({estimate.floor:g}"
-               + (": a region jammed to within round-off of nu_max)" if estimate.floor > 1e-10
+               + (": a region jammed to within round-off of nu_max)" if estimate.floor > NOISE
                   else ")"))
     if reliable and total.value > plan.rtol:
-        why = (f"the estimated error {total.value:.2g} is above rtol {plan.rtol:g} on the "
-               "finest grid the plan allows")
+        why = (f"the estimated error {total.value:.2g} is above rtol {plan.rtol:g} on "
+               f"{grids[-1].scene.cells} cells, as fine as the plan goes")
     return PlannedSolution(grids[-1], current, plan, estimate, proofs, total, reliable, why,
                            tuple(history), time.perf_counter() - start,
                            tuple(g.scene.cells for g in grids))
