@@ -21,6 +21,7 @@ _LAZY = {
     "SimpleShear": ("granpde.scenes", "SimpleShear"),
     "solve_simple_shear": ("granpde.scenes", "solve_simple_shear"),
     "check_closure": ("granpde.testing", "check_closure"),
+    "sweep": ("granpde.sweep", None),  # callable: granpde.sweep(SWEEP.toml, STORE)
     "plan": ("granpde.planner", "plan"),
 }
 

@@ -19,6 +19,7 @@ from .bench import add_parser as add_bench_parser
 from .cli import EXIT_BAD_INPUT
 from .scenes.simple_shear import SimpleShear, solve_simple_shear
 from .schema import limits
+from .sweep.cli import add_sweep_parsers
 
 EXIT_TEXT = """\
 exit status: 0 solved (and the result checked), 1 output pipe closed (| head), 2 bad input
@@ -178,14 +179,41 @@ def _couette_report(sol, options: dict, args) -> Report:
     return Report(lines, out, sol.plot() if args.plot else None)
 
 
+def _solve_cylinder(scene, options: dict, args) -> Report:
+    from .analysis.cylinder import solve_cylinder
+    from .solvers.steady import SteadyStateError
+
+    try:
+        sol = solve_cylinder(scene, **options)
+    except SteadyStateError as err:
+        raise SolverFailure(str(err)) from None
+    out = sol.to_dict()
+    if not np.all(np.isfinite(sol.u_theta)):
+        raise SolverFailure("the steady state has non-finite velocities")
+    lid = scene.lid_validity()
+    rows = [(f"torque {name}", value, "N m") for name, value in sol.torque.items()]
+    rows += [("torque_imbalance", out["torque_imbalance"], "-"),
+             ("residual", out["residual"], "-"), ("iterations", out["iterations"], ""),
+             ("seconds", out["seconds"], "s")]
+    lines = [f"{scene.kind}, {scene.model.family} model, {scene.cells_r} x {scene.cells_z} "
+             f"cells, Fr = {lid['froude']:.2g}, surface rise {lid['rise_in_diameters']:.2g} d",
+             *_table(rows, 24)]
+    return Report(lines, out, sol.plot() if args.plot else None)
+
+
 #: scene kind -> solver (every kind of granpde.schema.KINDS has one)
-SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette}
+SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette,
+           "couette_depth": _solve_cylinder, "split_bottom": _solve_cylinder}
+#: kinds whose results --plot draws
+PLOTTED = ("couette", "couette_depth", "split_bottom")
 
 
 def cmd_solve(args) -> int:
     kind, scene, options = io.load_scene(args.scene)
-    for flag, given in (("--plot", args.plot), ("--rtol", args.rtol is not None),
-                        ("--explain", args.explain)):
+    if args.plot and kind not in PLOTTED:
+        msg = f"--plot is available for {', '.join(PLOTTED)} scenes"
+        raise io.SceneError(msg)
+    for flag, given in (("--rtol", args.rtol is not None), ("--explain", args.explain)):
         if given and kind != "couette":
             msg = f"{flag} is only available for couette scenes"
             raise io.SceneError(msg)
@@ -303,7 +331,8 @@ def build_parser() -> argparse.ArgumentParser:
                            epilog=schema.epilog() + "\n\n" + EXIT_TEXT)
     solve.add_argument("scene", type=Path, help="TOML scene file")
     solve.add_argument("--json", type=Path, help="write the result as JSON")
-    solve.add_argument("--plot", type=Path, help="write the profiles as PNG (Couette)")
+    solve.add_argument("--plot", type=Path, help="write the profiles (Couette) or the (r, z) "
+                       "maps as PNG")
     solve.add_argument("--rtol", type=float,
                        help="planned solve (Couette): the physics, order and cells chosen "
                        "for this relative tolerance of the inner-wall stress and the "
@@ -331,6 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--no-progress", action="store_true", help="no progress bar")
     compare.set_defaults(func=cmd_compare)
     add_bench_parser(sub)
+    add_sweep_parsers(sub)
     warm = sub.add_parser("compile", help="compile every built-in kernel once, after installing",
                           description="Compile (or load from numba's disk cache) every "
                           "built-in kernel, so that the first solve of a notebook, a script "

@@ -80,8 +80,45 @@ def _couette(v: ValidScene, source=None) -> tuple[Couette, dict]:
                    if k in numerics}
 
 
+def _cylinder(v: ValidScene, source=None) -> tuple[object, dict]:
+    """An (r, z) cell (:data:`granpde.scenes.cylinder.KINDS`) from a checked file."""
+    from .scenes.cylinder import KINDS, CellWall
+
+    geom, material, numerics = v.values["geometry"], v.values["material"], v.values["numerics"]
+    options = {**geom, "omega": v.values["drive"]["omega"], "gravity": v.values["gravity"]["g"],
+               "p_top": v.values["top"].get("pressure"), "diameter": material["diameter"],
+               "density": material["density"]}
+    if material.get("fraction") is not None:
+        options["fraction"] = material["fraction"]
+    options.update({k: numerics[k] for k in ("cells_r", "cells_z", "shear_rate_reg",
+                                             "radial_mobility") if numerics.get(k) is not None})
+    walls = {}
+    for side in ("inner", "outer", "bottom", "top"):
+        given = {k: x for k, x in v.values[f"walls.{side}"].items() if x is not None}
+        if "frictionless" in given:  # the viscous families' switch
+            given["slip"] = "frictionless" if given.pop("frictionless") else "no_slip"
+        if any(k in given for k in ("slip", "temperature", "value")):
+            walls[side] = _build(CellWall, source, **given)
+    if v.kind == "split_bottom":
+        sides = {walls[s] for s in ("inner", "outer", "bottom") if s in walls}
+        if len(sides) > 1:
+            msg = ("a split_bottom scene has one wall condition for its cylinders and floor: "
+                   "give the same [walls.inner], [walls.outer] and [walls.bottom]")
+            raise SceneError(f"{source}: {msg}" if source else msg)
+        if sides:
+            options["wall"] = sides.pop()
+        if "top" in walls:
+            options["top"] = walls["top"]
+    else:
+        options.update(walls)
+    model = v.model
+    scene = _build(lambda **kw: KINDS[v.kind](model, **kw), source, **options)
+    return scene, {k: numerics[k] for k in ("tol", "max_iter")}
+
+
 #: scene kind -> builder of the scene and its solver options from a checked file
-BUILDERS = {"simple_shear": _simple_shear, "couette": _couette}
+BUILDERS = {"simple_shear": _simple_shear, "couette": _couette,
+            "couette_depth": _cylinder, "split_bottom": _cylinder}
 
 
 def scene_from_dict(data: dict, source: str | None = None) -> tuple[str, object, dict]:

@@ -8,6 +8,9 @@
 * :mod:`.steppers`: granpde's and py-pde's time steppers run to a steady state;
 * :mod:`.workprecision`: the work-precision report (PNG, JSON, Markdown);
 * :mod:`.regularisation`: sensitivity to every regularisation parameter;
+* :mod:`.cylinder`, :mod:`.exact_cylinder`: the (r, z) cells' speed against error, and the
+  exact Newtonian split-bottom series;
+* :mod:`.startup`: what compiling once buys (fresh processes, first solves, new numbers).
 * :mod:`.planner` (with :mod:`.planner_catalogue`): planned solves of a catalogue of scenes
   against fine references, the cheapest choice an exhaustive search finds and the default
   solve; it measures the planner's cost model afresh.
@@ -56,6 +59,20 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
     paths["regularisation_md"] = out / "regularisation.md"
     _output.write_json(paths["regularisation_json"], workprecision._jsonable(reg), indent=1)
     _output.write_text(paths["regularisation_md"], regularisation.markdown(reg))
+    from . import cylinder
+
+    twod = cylinder.report(quick, log=log)
+    paths["cylinder_json"] = out / "cylinder.json"
+    paths["cylinder_md"] = out / "cylinder.md"
+    _output.write_json(paths["cylinder_json"], workprecision._jsonable(twod), indent=1)
+    _output.write_text(paths["cylinder_md"], cylinder.markdown(twod))
+    from . import startup
+
+    started = startup.report(quick, log=log)
+    paths["startup_json"] = out / "startup.json"
+    paths["startup_md"] = out / "startup.md"
+    _output.write_json(paths["startup_json"], started, indent=1)
+    _output.write_text(paths["startup_md"], startup.markdown(started))
     if suite if suite is not None else not quick:
         rows = run_suite(log=log)
         paths["hard_cases_json"] = out / "hard_cases.json"

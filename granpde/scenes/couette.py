@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 from .._checks import check_choice, check_integer, check_positive, check_range, check_scalar
 from ..models import Model
@@ -77,9 +78,11 @@ class Wall:
     specularity: float = 0.5
     wall_restitution: float = 0.9
     value: float | None = None
+    #: the slip conditions this kind of wall takes
+    SLIPS: ClassVar[tuple[str, ...]] = SLIP_CONDITIONS
 
     def __post_init__(self):
-        check_choice("slip", self.slip, SLIP_CONDITIONS)
+        check_choice("slip", self.slip, self.SLIPS)
         check_choice("temperature", self.temperature, TEMPERATURE_CONDITIONS)
         spec = check_scalar("specularity", self.specularity)
         check_range("specularity", spec, 0.0, 1.0, low_open=True)
@@ -159,6 +162,10 @@ class Couette:
             raise ValueError(msg)
         object.__setattr__(self, "cells", check_integer("cells", self.cells, MIN_CELLS,
                                                         MAX_CELLS))
+        if self.model.family == "newtonian":
+            msg = ("the newtonian family is solved in the (r, z) cells (kind = "
+                   "'couette_depth'), not in the radial Couette cell")
+            raise ValueError(msg)
         if not self.model.is_kinetic and (self.inner.slips or self.outer.slips
                                           or self.centrifugal):
             msg = (
@@ -168,6 +175,10 @@ class Couette:
             raise ValueError(msg)
         if (self.fill is None) == (self.pressure is None):
             msg = "give exactly one confinement: fill (mean solids fraction) or pressure (Pa)"
+            raise ValueError(msg)
+        if self.model.family == "nonlocal" and self.fill is not None:
+            msg = ("fill confinement does not apply to the nonlocal family (its packing is "
+                   "uniform, the model's packing_fraction): give a pressure (Pa) instead")
             raise ValueError(msg)
         if self.fill is not None:
             fill = check_scalar("fill", self.fill)

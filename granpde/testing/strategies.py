@@ -196,7 +196,8 @@ def model_options(family: str, **fixed) -> st.SearchStrategy[dict]:
     """Factory options of a model family: combinations of registered closure names.
 
     Args:
-        family: ``"ktgf"``, ``"ktgf_friction"``, ``"divergence"`` or ``"mu_i"``.
+        family: ``"ktgf"``, ``"ktgf_friction"``, ``"divergence"``, ``"mu_i"`` or
+            ``"nonlocal"``.
         **fixed: options to fix; a value, or a strategy to draw it from.
             ``restitution`` defaults to :func:`restitutions`; ``nu_max`` to the
             factory default.
@@ -210,6 +211,9 @@ def model_options(family: str, **fixed) -> st.SearchStrategy[dict]:
     drawn: dict[str, st.SearchStrategy] = {"restitution": restitutions()}
     if family == "mu_i":
         drawn["rheology"] = closure_names("mu_i")
+    elif family == "nonlocal":
+        drawn["rheology"] = closure_names("nonlocal_fluidity")
+        drawn["A"] = st.floats(0.05, 1.5)
     else:
         roles = ["radial", "pressure", "conductivity", "dissipation"]
         if family == "divergence":
@@ -222,6 +226,10 @@ def model_options(family: str, **fixed) -> st.SearchStrategy[dict]:
     for key, value in fixed.items():
         drawn[key] = value if isinstance(value, st.SearchStrategy) else st.just(value)
     return st.fixed_dictionaries(drawn)
+
+
+#: the families whose options :func:`model_options` draws (the kinetic closures or mu(I))
+_DRAWN = ("divergence", "ktgf", "ktgf_friction", "mu_i")
 
 
 @functools.lru_cache(maxsize=256)
@@ -243,7 +251,7 @@ def models(family: str | None = None, **fixed) -> st.SearchStrategy[Model]:
     Each distinct model compiles a kernel (about 0.3 s), so pass a small
     ``sampled_from`` for ``restitution`` when many examples are drawn.
     """
-    families = sorted(FACTORIES) if family is None else [family]
+    families = sorted(_DRAWN) if family is None else [family]
     return st.sampled_from(families).flatmap(
         lambda fam: model_options(fam, **fixed).map(lambda o: cached_model(fam, **o))
     )
