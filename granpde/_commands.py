@@ -134,6 +134,12 @@ def _solve_planned(scene, rtol: float, options: dict, args) -> Report:
     if solved != scene.model.family:  # the kinetic core of a frictional model
         report.lines[0] = report.lines[0].replace(
             f"{solved} model", f"{scene.model.family} model (solved as {solved})", 1)
+    if made.given is not None:
+        torque = (2 * np.pi * scene.r_inner**2 * scene.height
+                  * planned.solution.shear_stress_inner)
+        report.lines.insert(0, f"{scene.kind} cell uniform in z, solved as its radial "
+                            f"cross-section: inner-cylinder torque {torque:.6g} N m "
+                            "(2 pi r_i^2 H x the wall stress)")
     if args.explain:
         report.lines.append(planned.explain())
     else:
@@ -183,6 +189,13 @@ def _solve_cylinder(scene, options: dict, args) -> Report:
     from .analysis.cylinder import solve_cylinder
     from .solvers.steady import SteadyStateError
 
+    rtol = options.pop("rtol", None)
+    rtol = args.rtol if args.rtol is not None else rtol
+    if rtol is not None:  # uniform in z: its radial cross-section, planned
+        return _solve_planned(scene, rtol, options, args)
+    if args.explain:
+        msg = "--explain explains a planned solve: give --rtol (or [numerics] rtol)"
+        raise io.SceneError(msg)
     try:
         sol = solve_cylinder(scene, **options)
     except SteadyStateError as err:
@@ -206,6 +219,8 @@ SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette,
            "couette_depth": _solve_cylinder, "split_bottom": _solve_cylinder}
 #: kinds whose results --plot draws
 PLOTTED = ("couette", "couette_depth", "split_bottom")
+#: kinds the planner solves (--rtol, --explain; the (r, z) kinds where uniform in z)
+PLANNED = ("couette", "couette_depth", "split_bottom")
 
 
 def cmd_solve(args) -> int:
@@ -214,8 +229,8 @@ def cmd_solve(args) -> int:
         msg = f"--plot is available for {', '.join(PLOTTED)} scenes"
         raise io.SceneError(msg)
     for flag, given in (("--rtol", args.rtol is not None), ("--explain", args.explain)):
-        if given and kind != "couette":
-            msg = f"{flag} is only available for couette scenes"
+        if given and kind not in PLANNED:
+            msg = f"{flag} is only available for {', '.join(PLANNED)} scenes"
             raise io.SceneError(msg)
     _check_outputs([args.json, args.plot], protect=[args.scene])
     report = SOLVERS[kind](scene, options, args)
@@ -336,7 +351,8 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--plot", type=Path, help="write the profiles (Couette) or the (r, z) "
                        "maps as PNG")
     solve.add_argument("--rtol", type=float,
-                       help="planned solve (Couette): the physics, order and cells chosen "
+                       help="planned solve (Couette; an (r, z) cell uniform in z as its radial "
+                       "cross-section): the physics, order and cells chosen "
                        "for this relative tolerance of the inner-wall stress and the "
                        "profiles, and proven (overrides [numerics] rtol)")
     solve.add_argument("--explain", action="store_true",

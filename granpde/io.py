@@ -113,7 +113,8 @@ def _cylinder(v: ValidScene, source=None) -> tuple[object, dict]:
         options.update(walls)
     model = v.model
     scene = _build(lambda **kw: KINDS[v.kind](model, **kw), source, **options)
-    return scene, {k: numerics[k] for k in ("tol", "max_iter")}
+    return scene, {k: numerics[k] for k in ("tol", "max_iter", "rtol")
+                   if numerics.get(k) is not None}
 
 
 #: scene kind -> builder of the scene and its solver options from a checked file

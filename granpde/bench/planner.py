@@ -80,9 +80,12 @@ def true_error(sol, ref: catalogue.Reference) -> dict:
     return err.as_dict() | {"value": err.value}
 
 
-def planned_row(name: str, rtol: float, repeats: int, reductions: str = "cost") -> dict:
-    """One planned solve of catalogue scene ``name`` at ``rtol``, against its reference."""
-    scene, ref = catalogue.get(name).scene, catalogue.reference(name)
+def planned_row(name: str, rtol: float, repeats: int, reductions: str = "cost",
+                scene=None, ref: catalogue.Reference | None = None) -> dict:
+    """One planned solve of catalogue scene ``name`` at ``rtol``, against its reference
+    (``scene`` and ``ref``: another scene's, such as an (r, z) cell's)."""
+    scene = catalogue.get(name).scene if scene is None else scene
+    ref = catalogue.reference(name) if ref is None else ref
     seconds, planned = _timed(lambda: plan(scene, rtol, reductions=reductions).solve(),
                               repeats)
     true = true_error(planned.solution, ref)
@@ -306,8 +309,11 @@ def run(quick: bool = False, repeats: int = 5, log=print, measure: bool = True) 
     model = cost_model.measure(repeats, log=None) if measure else cost_model.load()
     names = [s.name for s in (catalogue.fast() if quick else catalogue.SCENES)]
     scenes = [scene_report(n, repeats, log) for n in names]
+    from . import planner_cells  # it builds on this module's rows
+
+    cells = planner_cells.run(quick, repeats, log)
     return {"machine": info, "quick": quick, "repeats": repeats, "cost_model": model.as_dict(),
-            "scenes": scenes, "summary": summary(scenes),
+            "scenes": scenes, "summary": summary(scenes), "cells": cells,
             "seconds": time.perf_counter() - start}
 
 
@@ -391,6 +397,10 @@ def markdown(report: dict) -> str:
                          f"| {r['order']} x {r['cells']} | {_e(r['true']['value'])} | "
                          f"{'yes' if r['within'] else 'no'} | {'' if r['met'] else 'flag'} | "
                          f"{'; '.join(r['history']) or '-'} |")
+    if report.get("cells"):
+        from . import planner_cells
+
+        lines += planner_cells.markdown(report["cells"])
     return "\n".join(lines) + "\n"
 
 

@@ -35,8 +35,8 @@ model's dimensionless coefficients :math:`F_p, F_\mu, F_\kappa, F_\gamma`:
   :math:`\bar\nu/\nu_{min}`, and the kinetic core (the same closures without friction) is
   tried when it is below 1. Whether nu stays below the onset *everywhere* is known only
   after the solve: the proof checks it exactly.
-* **dimension**: a 1-D scene has nothing to reduce; :data:`DIMENSION_RULES` is where a
-  2-D scene's rule (uniform in z: solve 1-D) goes.
+* **dimension**: a 1-D scene has nothing to reduce; an (r, z) cell uniform in z is planned
+  as its radial cross-section (:mod:`granpde.planner.dimension`).
 """
 
 from __future__ import annotations
@@ -276,8 +276,8 @@ def dimension(scene: Couette, rtol: float) -> Decision:
                     "along the axis")
 
 
-#: scene class -> its dimension rule (a 2-D scene's rule returns "1-D" with the reduced
-#: scene where the cell is uniform in z)
+#: scene class -> its dimension rule (the (r, z) cells': :func:`granpde.planner.dimension.rule`,
+#: which also returns the 1-D cell planned)
 DIMENSION_RULES: dict[type, Callable[[object, float], Decision]] = {Couette: dimension}
 #: the physics criteria of a Couette scene, ``(scene, rtol, reference fraction)``, in the
 #: order a plan lists them

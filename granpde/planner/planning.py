@@ -21,6 +21,8 @@ from dataclasses import dataclass, field, replace
 
 from .._checks import check_choice, check_range, check_scalar
 from ..scenes.couette import Couette
+from ..scenes.cylinder import Cylinder
+from . import dimension
 from .cost import CostModel, load
 from .discretisation import Candidate, candidates, choose, coarsest, level
 from .errors import RTOL_RANGE
@@ -53,6 +55,9 @@ class Plan:
     #: the second-order error level on 32 cells it was planned for (a priori, or measured
     #: by a pilot: :func:`~.discretisation.level`)
     level: float = float("nan")
+    #: the scene as given where it is not ``scene``: an (r, z) cell planned as its radial
+    #: cross-section (:mod:`~granpde.planner.dimension`)
+    given: Cylinder | None = None
 
     @property
     def cells(self) -> int:
@@ -96,32 +101,40 @@ class Plan:
                 "predicted_seconds": None if self.predicted is None else
                 self.predicted.seconds,
                 "decisions": [d.as_dict() for d in self.decisions],
-                "solved_scene": self.target.describe()}
+                "solved_scene": self.target.describe(),
+                "given_scene": None if self.given is None else dimension.describe(self.given)}
 
 
-def plan(scene: Couette, rtol: float = 1e-4, *, reductions: str = "cost",
+def plan(scene: Couette | Cylinder, rtol: float = 1e-4, *, reductions: str = "cost",
          cost: CostModel | None = None) -> Plan:
     """The plan for ``scene`` at the relative tolerance ``rtol`` (of the inner-wall stress
-    and of the profiles: :mod:`granpde.planner.errors`)."""
-    if not isinstance(scene, Couette):
-        msg = f"scene must be a Couette scene, got {type(scene).__name__}"
+    and of the profiles: :mod:`granpde.planner.errors`). An (r, z) cell is planned as its
+    radial cross-section where it is uniform in z (:mod:`~granpde.planner.dimension`;
+    a ValueError names what stands in the way elsewhere)."""
+    if not isinstance(scene, Couette | Cylinder):
+        msg = f"scene must be a Couette or an (r, z) Cylinder scene, got {type(scene).__name__}"
         raise ValueError(msg)
     rtol = float(check_scalar("rtol", rtol))
     check_range("rtol", rtol, *RTOL_RANGE)
     check_choice("reductions", reductions, REDUCTIONS)
-    dimension = DIMENSION_RULES[type(scene)](scene, rtol)
+    if isinstance(scene, Cylinder):
+        decided, section = dimension.rule(scene)
+        made = plan(section, rtol, reductions=reductions, cost=cost)
+        return replace(made, given=scene, decisions=tuple(
+            decided if d.topic == "dimension" else d for d in made.decisions))
+    one_d = DIMENSION_RULES[type(scene)](scene, rtol)
     if not scene.model.is_kinetic:
         exact = Decision("discretisation", f"exact solution on {scene.cells} cells",
                          reason=f"the {scene.model.family} cell has a closed-form solution "
                          "(quadrature to round-off): no discretisation error")
-        return Plan(scene, rtol, (dimension, exact), scene, EXACT, None, reductions)
+        return Plan(scene, rtol, (one_d, exact), scene, EXACT, None, reductions)
     cost = load() if cost is None else cost
     proposed = physics(scene, rtol)
     lv = level(scene)
     taken = _taken(scene, proposed, reductions, rtol, cost, lv)
     decided = [d if d.topic in taken or not d.reduces else _kept(d, reductions)
                for d in proposed]
-    return make(scene, rtol, (*decided, dimension), reductions, cost, level_=lv,
+    return make(scene, rtol, (*decided, one_d), reductions, cost, level_=lv,
                 measured=False)
 
 

@@ -42,6 +42,12 @@ def solution_table(planned) -> str:
                  + (f", observed order {est.observed_order:.2g}"
                     if est.observed_order == est.observed_order else "") + ")")
     for topic, proof in planned.proofs.items():
+        if topic == "dimension":
+            lines.append("  dimension reduction: the (r, z) model at the radial solution "
+                         f"extruded along z: z-face fluxes and pressure change "
+                         f"{_num(proof.residual)} (relative); uniform in z: "
+                         + ("holds" if proof.linear else "does NOT hold"))
+            continue
         how = ("the full model holds at the reduced solution" if not proof.newton else
                "one Newton step of the full model")
         lines.append(f"  {topic} reduction: full-model residual {_num(proof.residual)}; "

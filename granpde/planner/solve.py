@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 
 from ..analysis.couette import solve_couette
 from ..solvers.steady import TOL, SteadyStateError
-from . import ladder
+from . import dimension, ladder
 from .discretisation import FIRST_CELLS, LARGEST, candidates, next_cells
 from .errors import NOISE, ZERO, Error, Estimate, Profiles, pair_estimate
 from .groups import restore
@@ -69,7 +69,9 @@ class PlannedSolution:
         return solution_table(self)
 
     def to_dict(self) -> dict:
-        return {"scene": self.first.scene.describe(), "rtol": self.plan.rtol,
+        given = self.first.given
+        scene = self.first.scene.describe() if given is None else dimension.describe(given)
+        return {"scene": scene, "rtol": self.plan.rtol,
                 "met": self.met, "reliable": self.reliable,
                 "why": self.why, "error": self.error.as_dict(),
                 "estimate": self.estimate.as_dict(),
@@ -105,10 +107,15 @@ def execute(plan: Plan, **options) -> PlannedSolution:
             break
         history.append(f"{failed[0]}: {failed[1]}: re-solved with it")
         current = _undo(current, {failed[0]})
+    if plan.given is not None:  # an (r, z) cell solved as its cross-section
+        proofs["dimension"] = dimension.prove(plan.given, grids[-1])
     total = estimate.error
     for p in proofs.values():
         total = total + p.error
     reliable, why = estimate.reliable, estimate.why
+    if "dimension" in proofs and not proofs["dimension"].linear:
+        reliable, why = False, ("the (r, z) model is not uniform in z at the radial "
+                                f"solution (z-flux ratio {proofs['dimension'].residual:.2g})")
     if reliable and plan.rtol < RESOLVABLE * estimate.floor:
         reliable = False
         why = (f"rtol {plan.rtol:g} is within {RESOLVABLE:g} times the round-off of the "

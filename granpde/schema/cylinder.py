@@ -7,6 +7,7 @@ import inspect
 
 from .. import models
 from .._checks import MAX_ITER, MAX_TOL, MIN_TOL
+from ..planner.errors import RTOL_RANGE
 from ..scenes.couette import MAX_RADIUS, MAX_SPEED, TEMPERATURE_CONDITIONS
 from ..scenes.cylinder import MIN_CELLS, CellWall
 from ..solvers.steady import solve_steady
@@ -110,6 +111,10 @@ NUMERICS = Section("numerics", (
         "the drive's shear rate)", "1/s", range=POSITIVE, families=("mu_i",), example=1e-3),
     Key("radial_mobility", NUMBER, "scale of the solids' column flux (pseudo-time only)",
         default=1.0, range=POSITIVE, families=KINETIC),
+    Key("rtol", NUMBER, "planned solve of a cell uniform in z (no gravity, frictionless "
+        "adiabatic floor and lid): solved as its radial cross-section for this relative "
+        "tolerance (the planner's order and cells)", range=Range(*RTOL_RANGE),
+        families=KINETIC, example=1e-4),
 ), "grids and steady solver")
 
 _WALLS = tuple(_wall(side) for side in ("inner", "outer", "bottom", "top"))

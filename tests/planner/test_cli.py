@@ -73,4 +73,53 @@ def test_bad_tolerances_exit_2_with_one_line(capsys, tmp_path, edit, argv, needl
 def test_rtol_is_for_couette_scenes(capsys):
     status, _, err = run(capsys, GALLERY / "simple_shear.toml", "--rtol", "1e-3")
     assert status == 2
-    assert "--rtol is only available for couette scenes" in err
+    assert "--rtol is only available for couette, couette_depth, split_bottom scenes" in err
+
+
+RZ_CELL = """[scene]
+kind = "couette_depth"
+[geometry]
+r_inner = 0.05
+r_outer = 0.07
+height = 0.01
+[drive]
+omega = 20.0
+[gravity]
+g = {g}
+[top]
+pressure = 200.0
+[material]
+diameter = 0.002
+density = 2500.0
+[model]
+family = "ktgf"
+[numerics]
+rtol = 1e-3
+"""
+
+
+def test_an_rz_cell_uniform_in_z_is_planned_as_its_cross_section(capsys, tmp_path):
+    scene = tmp_path / "cell.toml"
+    scene.write_text(RZ_CELL.format(g=0.0))
+    out_json = tmp_path / "cell.json"
+    status, out, err = run(capsys, scene, "--explain", "--json", out_json)
+    assert status == 0, err
+    assert "solved as its radial cross-section: inner-cylinder torque" in out
+    assert "1-D (radial cross-section)" in out
+    assert "uniform in z: holds" in out
+    data = json.loads(out_json.read_text())
+    assert data["plan"]["met"]
+    assert data["plan"]["scene"]["kind"] == "couette_depth"
+    # the torque per height of the radial cell times the depth
+    torque = float(out.split("inner-cylinder torque ")[1].split()[0])
+    assert torque == pytest.approx(data["torque_per_height"] * 0.01, rel=1e-5)
+
+
+def test_an_rz_cell_with_weight_is_refused_with_one_line(capsys, tmp_path):
+    scene = tmp_path / "cell.toml"
+    scene.write_text(RZ_CELL.format(g=9.81))
+    status, out, err = run(capsys, scene)
+    assert status == 2
+    assert not out
+    assert "rho_s nu g H / p_top" in err
+    assert err.count("\n") == 1
