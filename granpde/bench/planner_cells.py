@@ -132,7 +132,8 @@ def markdown(reports: list[dict]) -> list[str]:
                 f"{', '.join(['dimension', *r['reduced']])} | "
                 f"{max(r['estimate']['stress'], r['estimate']['profiles']):.1e} | "
                 f"{r['true']['value']:.1e} | {'yes' if r['judged'] else 'no'} | "
-                f"{'yes' if r['within'] else 'no'} | {'yes' if r['bounds'] else 'no'} | "
+                f"{('yes' if r['within'] else 'no') if r['judged'] else '-'} | "
+                f"{'yes' if r['bounds'] else 'no'} | "
                 f"{'' if r['met'] else 'flag'} | {r['seconds'] * 1e3:.2f} |")
     lines += ["", "| cell | default (r, z) cells | default error | default [s] | planned at "
               "that error [ms] | speed-up |", "|---|---|---|---|---|---|"]
