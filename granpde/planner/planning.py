@@ -34,6 +34,8 @@ REDUCTIONS = ("cost", "always", "never")
 DISCRETISATION_SHARE = 0.5
 #: "order" of an exact solution (mu(I)): nothing to discretise
 EXACT = 0
+#: the families whose Couette cell granpde solves exactly (closed form and quadrature)
+EXACT_FAMILIES = ("mu_i",)
 
 
 @dataclass(frozen=True)
@@ -122,6 +124,11 @@ def plan(scene: Couette | Cylinder, rtol: float = 1e-4, *, reductions: str = "co
         made = plan(section, rtol, reductions=reductions, cost=cost)
         return replace(made, given=scene, decisions=tuple(
             decided if d.topic == "dimension" else d for d in made.decisions))
+    if not scene.model.is_kinetic and scene.model.family not in EXACT_FAMILIES:
+        msg = (f"the planner plans the kinetic families and {', '.join(EXACT_FAMILIES)}, not "
+               f"the {scene.model.family} family (it has no error estimate for it): solve it "
+               "with a chosen order and cells")
+        raise ValueError(msg)
     one_d = DIMENSION_RULES[type(scene)](scene, rtol)
     if not scene.model.is_kinetic:
         exact = Decision("discretisation", f"exact solution on {scene.cells} cells",

@@ -123,3 +123,10 @@ def test_an_rz_cell_with_weight_is_refused_with_one_line(capsys, tmp_path):
     assert not out
     assert "rho_s nu g H / p_top" in err
     assert err.count("\n") == 1
+
+
+def test_rtol_on_a_family_the_planner_does_not_estimate_exits_2(capsys):
+    status, out, err = run(capsys, GALLERY / "couette_nonlocal.toml", "--rtol", "1e-3")
+    assert status == 2
+    assert not out
+    assert "not the nonlocal family" in err

@@ -165,3 +165,15 @@ def test_kinetic_core_is_what_the_plan_solves():
     result = planned("friction_dilute", 1e-4)
     assert result.solution.scene.model == groups.kinetic_core(
         catalogue.get("friction_dilute").scene.model)
+
+
+def test_a_family_without_an_error_estimate_is_refused():
+    """The nonlocal family is neither exact nor estimated: no plan claims a tolerance."""
+    from pathlib import Path
+
+    from granpde import io
+
+    path = Path(__file__).parents[2] / "gallery" / "scenes" / "couette_nonlocal.toml"
+    _, scene, _ = io.load_scene(path)
+    with pytest.raises(ValueError, match="not the nonlocal family"):
+        granpde.plan(scene, 1e-3)
