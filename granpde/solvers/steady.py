@@ -23,6 +23,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .. import core
 from ..closures.runtime import CompiledOnUse, no_functions
 from ..pdes.spec import SteadySpec
 from . import _compiled, _ptc, sparse_ptc
@@ -199,33 +200,37 @@ class SteadyProblem:
         x = np.empty((nf + self.complements, self.shape[1]))
         self._work = [x, np.empty(self.shape), np.empty(self.shape)]
 
-    def meet_constraint(self, y: np.ndarray) -> None:
+    def meet_constraint(self, y: np.ndarray, tol: float = 0.0) -> None:
         """Shift the constrained field's unknowns uniformly (in place) so that the start
         holds the constraint: a warm start from another fill then begins with the mass
         it must have (a Newton step could only put the difference into the field's
         last cell, whose equation the constraint row replaces, and with steep
         closures, such as frictional pressure near packing, no pseudo time step
-        contracts from there)."""
+        contracts from there). A start within ``tol`` (the solve's) is left alone."""
         if self.cfield < 0:
             return
-        c, row, trial = self.cfield, y[self.cfield].copy(), y.copy()
+        c, t = self.cfield, self.transforms
+        kinds, scale, upper = t.kinds[c:c + 1], t.scale[c:c + 1], t.upper[c:c + 1]
+        row = np.ascontiguousarray(y[c:c + 1])
+        trial, x, dxdy = np.empty_like(row), np.empty_like(row), np.empty_like(row)
 
         def excess(shift):
-            trial[c] = row + shift
-            x, dxdy = self.transforms.to_x(trial)
-            return self.weights @ x[c] - self.target, self.weights @ dxdy[c]
+            np.add(row, shift, out=trial)
+            core.to_x(trial, kinds, scale, upper, x, dxdy)
+            return self.weights @ x[0] - self.target, self.weights @ dxdy[0]
 
         low, high, shift = -np.inf, np.inf, 0.0
-        for _ in range(CONSTRAINT_ITERATIONS):
+        for k in range(CONSTRAINT_ITERATIONS):
             value, slope = excess(shift)
-            if abs(value) <= CONSTRAINT_TOL * abs(self.target):
+            if abs(value) <= (tol if k == 0 else CONSTRAINT_TOL) * abs(self.target):
                 break
             low, high = (shift, high) if value < 0 else (low, shift)
             shift -= value / slope if slope > 0 else np.sign(value)
             if not low < shift < high:  # Newton left the bracket: bisect (or widen it)
                 shift = 0.5 * (low + high) if np.isfinite(low + high) else (
                     high - 1.0 if np.isfinite(high) else low + 1.0)
-        y[c] = row + shift
+        if shift:
+            y[c] = row[0] + shift
 
     def _common(self):
         t = self.transforms
@@ -405,7 +410,7 @@ def solve_steady(
         if better is not None:
             y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
-    prob.meet_constraint(y)
+    prob.meet_constraint(y, tol)
     status, iterations, jacobians, norm, history, seconds = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
         method=method)
