@@ -76,7 +76,8 @@ def _couette(v: ValidScene, source=None) -> tuple[Couette, dict]:
                    material["diameter"], material["density"], fill=conf.get("fill"),
                    pressure=conf.get("pressure"), inner=walls["inner"], outer=walls["outer"],
                    outer_speed=drive["outer_speed"], **optional)
-    return scene, {k: numerics[k] for k in ("tol", "max_iter", "order") if k in numerics}
+    return scene, {k: numerics[k] for k in ("tol", "max_iter", "order", "rtol")
+                   if k in numerics}
 
 
 def _cylinder(v: ValidScene, source=None) -> tuple[object, dict]:
@@ -112,7 +113,8 @@ def _cylinder(v: ValidScene, source=None) -> tuple[object, dict]:
         options.update(walls)
     model = v.model
     scene = _build(lambda **kw: KINDS[v.kind](model, **kw), source, **options)
-    return scene, {k: numerics[k] for k in ("tol", "max_iter")}
+    return scene, {k: numerics[k] for k in ("tol", "max_iter", "rtol")
+                   if numerics.get(k) is not None}
 
 
 #: scene kind -> builder of the scene and its solver options from a checked file
