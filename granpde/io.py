@@ -13,6 +13,7 @@ import math
 import os
 import re
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -82,7 +83,7 @@ def _couette(v: ValidScene, source=None) -> tuple[Couette, dict]:
 
 def _cylinder(v: ValidScene, source=None) -> tuple[object, dict]:
     """An (r, z) cell (:data:`granpde.scenes.cylinder.KINDS`) from a checked file."""
-    from .scenes.cylinder import KINDS, CellWall
+    from .scenes.cylinder import KINDS, CellWall, default_wall
 
     geom, material, numerics = v.values["geometry"], v.values["material"], v.values["numerics"]
     options = {**geom, "omega": v.values["drive"]["omega"], "gravity": v.values["gravity"]["g"],
@@ -99,6 +100,8 @@ def _cylinder(v: ValidScene, source=None) -> tuple[object, dict]:
             given["slip"] = "frictionless" if given.pop("frictionless") else "no_slip"
         if any(k in given for k in ("slip", "temperature", "value")):
             walls[side] = _build(CellWall, source, **given)
+        elif "fluidity" in given:  # alone: the side's default wall with that condition
+            walls[side] = replace(default_wall(v.kind, side), fluidity=given["fluidity"])
     if v.kind == "split_bottom":
         sides = {walls[s] for s in ("inner", "outer", "bottom") if s in walls}
         if len(sides) > 1:

@@ -69,6 +69,14 @@ class CellWall(Wall):
 
 #: the default lid: zero shear stress, no heat flux
 LID = CellWall("frictionless")
+#: the walls a kind puts on a side unless told otherwise (others: no slip, adiabatic)
+DEFAULT_WALLS = {"couette_depth": {"bottom": CellWall("frictionless"), "top": LID},
+                 "split_bottom": {"top": LID}}
+
+
+def default_wall(kind: str, side: str) -> CellWall:
+    """The wall of ``side`` that the builder of ``kind`` uses unless given one."""
+    return DEFAULT_WALLS.get(kind, {}).get(side, CellWall())
 
 
 @dataclass(frozen=True)
@@ -354,10 +362,12 @@ def couette_depth(model: Model, *, r_inner: float = 0.060, r_outer: float = 0.08
     cells_z, fraction, shear_rate_reg, radial_mobility.
     """
     lid = _lid_pressure(p_top, model, numerics.get("fraction"), density, gravity, diameter)
-    patches = (Patch("inner", 0.0, height, omega, inner or CellWall()),
-               Patch("outer", 0.0, height, 0.0, outer or CellWall()),
-               Patch("bottom", r_inner, r_outer, 0.0, bottom or CellWall("frictionless")),
-               Patch("top", r_inner, r_outer, 0.0, top))
+    walls = {side: given or default_wall("couette_depth", side) for side, given in
+             (("inner", inner), ("outer", outer), ("bottom", bottom), ("top", top))}
+    patches = (Patch("inner", 0.0, height, omega, walls["inner"]),
+               Patch("outer", 0.0, height, 0.0, walls["outer"]),
+               Patch("bottom", r_inner, r_outer, 0.0, walls["bottom"]),
+               Patch("top", r_inner, r_outer, 0.0, walls["top"]))
     return Cylinder(model, r_inner, r_outer, height, diameter, density, patches, lid, gravity,
                     kind="couette_depth", **numerics)
 

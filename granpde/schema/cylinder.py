@@ -90,8 +90,9 @@ def _wall(side: str) -> Section:
             "shear stress)", choices=CellWall.SLIPS, families=KINETIC),
         Key("frictionless", BOOLEAN, "zero shear stress (false: no slip)",
             families=(*VISCOUS, *FLUIDITY), example=True),
-        Key("fluidity", STRING, "fluidity condition: zero flux or the local fluidity at the "
-            "wall", default="zero_flux", choices=FLUIDITY_CONDITIONS, families=FLUIDITY),
+        Key("fluidity", STRING, "fluidity condition: zero flux (default) or the local "
+            "fluidity at the wall; given alone it keeps the side's default slip",
+            choices=FLUIDITY_CONDITIONS, families=FLUIDITY, example="local"),
         Key("temperature", STRING, "granular-temperature condition (kinetic families)",
             choices=TEMPERATURE_CONDITIONS, families=KINETIC),
         Key("specularity", NUMBER, "Johnson-Jackson specularity coefficient", default=0.5,

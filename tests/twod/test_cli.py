@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from granpde.cli import EXIT_BAD_INPUT, main
+from granpde.scenes.cylinder import CellWall
 
 SCENE = """
 [scene]
@@ -98,6 +99,22 @@ def test_bad_input_exits_2_with_one_line(tmp_path, capsys, changes, message):
     assert err.count("\n") == 1, err
     assert message in err, err
     assert not out.exists()
+
+
+def test_a_fluidity_condition_alone_keeps_the_sides_default_slip(tmp_path):
+    """``fluidity`` alone in a wall section changes only that condition: the lid stays
+    frictionless, couette_depth's floor too, a cylinder no-slip."""
+    from granpde.io import load_scene
+
+    split = "[walls.top]\nfluidity = 'local'\n[walls.bottom]\nfluidity = 'local'\n" \
+            "[walls.inner]\nfluidity = 'local'"
+    path = _write(tmp_path, family="nonlocal", model="", split=split)
+    _, scene, _ = load_scene(path)
+    walls = {p.side: p.wall for p in scene.patches}
+    assert walls["top"] == CellWall("frictionless", fluidity="local")
+    assert walls["bottom"] == CellWall("frictionless", fluidity="local")
+    assert walls["inner"] == CellWall(fluidity="local")
+    assert walls["outer"] == CellWall()
 
 
 def test_nonlocal_split_bottom_example_solves(tmp_path, capsys):
