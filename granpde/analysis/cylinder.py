@@ -22,6 +22,8 @@ COARSEST = 8
 HOMOTOPY_FACTOR = 10.0
 #: default residual threshold: the torque balance of the patches then closes to < 1e-10
 TOL = 1e-10
+#: the steady solver's default residual below which a stalled solve is accepted
+FLOOR_TOL = solve_steady.__kwdefaults__["floor_tol"]
 
 
 def cylinder_pde(scene: Cylinder) -> CylinderPDE:
@@ -200,11 +202,14 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
     solution (any grid, any speed: u rescaled by the speed ratio, T by its square), is a
     warm start on the scene's grid. The residual threshold ``tol`` defaults to
     :data:`TOL`; a PDE with a ``residual_floor`` (the round-off floor of the nonlocal
-    family's rigid zones) raises it to that floor.
+    family's rigid zones) raises the residual at which a stalled solve is accepted
+    (``floor_tol``) to that floor: such a solve is reported ``stalled``.
     """
     pde = cylinder_pde(scene)
-    tol = solver_options.get("tol", TOL)
-    solver_options = {**solver_options, "tol": max(tol, getattr(pde, "residual_floor", 0.0))}
+    solver_options = {"tol": TOL, **solver_options}
+    floor = getattr(pde, "residual_floor", 0.0)
+    if floor > 0.0:
+        solver_options["floor_tol"] = max(solver_options.get("floor_tol", FLOOR_TOL), floor)
     if initial is not None:
         y = _warm_unknowns(initial, pde)
         return CylinderSolution(scene, pde, solve_steady(

@@ -266,8 +266,11 @@ class NonlocalCylinderPDE(CylinderPDE):
         """The round-off floor of the momentum residual: in a rigid zone the stress is the
         viscosity p / g_min times a shear rate that is a difference of nearly equal
         angular velocities, so the residual cannot fall below about
-        eps (V / g_min) gap / h^2 (h the smaller cell size; measured: 20 times that on
-        Fenistein's cell from 8 x 8 to 128 x 64). Returns 100 times it."""
+        eps (V / g_min) gap / h^2 (h the smaller cell size; measured: solves of
+        Fenistein's cell stall at up to 50 times that from 8 x 8 to 128 x 64, Henann's
+        annular cell converges below it). Returns 100 times it: the residual below which
+        :func:`~granpde.analysis.cylinder.solve_cylinder` accepts a stalled solve (if above
+        the solver's default)."""
         s = self.scene
         h = min(s.gap / s.cells_r, s.height / s.cells_z)
         return FLOOR_FACTOR * np.finfo(float).eps * s.speed_scale / s.regularisation * s.gap \

@@ -90,6 +90,17 @@ def test_z_uniform_cell_tends_to_the_radial_nonlocal_cell_with_the_floor():
     assert 5.0 < g1 / g2 < 20.0, gaps
 
 
+def test_henann_annular_cell_converges_to_the_tolerance():
+    """Henann and Kamrin's annular cell under gravity (16 x 12 cells): no rigid zone
+    holds the residual up, so the solve reaches the default tolerance (not a raised one)
+    and the torques balance to round-off."""
+    sol = solve_cylinder(couette_depth(NONLOCAL, cells_r=16, cells_z=12))
+    assert not sol.result.stalled
+    assert sol.result.residual <= 1e-10
+    assert abs(sol.torque_imbalance) < 1e-11
+    assert sol.torque["inner"] < 0.0  # the material holds the turning cylinder back
+
+
 @pytest.fixture(scope="module")
 def band():
     """The nonlocal split-bottom cell at three fills (16 x 8 cells)."""
