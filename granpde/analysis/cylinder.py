@@ -12,7 +12,7 @@ from ..pdes.cylinder import CylinderPDE
 from ..scenes.cylinder import CellWall, Cylinder, Patch
 from ..solvers.continuation import NEWTON_DTAU, WARM_DTAU, homotopy
 from ..solvers.sequencing import interpolate_grid, refine_grid
-from ..solvers.steady import SteadyResult, solve_steady
+from ..solvers.steady import SteadyResult, SteadyStateError, solve_steady
 
 #: coarsest grid (cells per direction) of the grid sequencing of cold solves
 COARSEST = 8
@@ -152,7 +152,13 @@ def _cold(scene: Cylinder, options: dict) -> SteadyResult:
     if m.family == "newtonian":
         return _newtonian_solve(scene, **options)
     guess = first_guess(scene)
-    if m.family == "mu_i":
+    pde = CylinderPDE(scene)
+    if m.family == "mu_i":  # primal-dual Newton from the start; a homotopy if it fails
+        try:
+            return solve_steady(pde, pde.state_from_arrays(*guess),
+                                **{**options, "dtau": NEWTON_DTAU})
+        except SteadyStateError:
+            pass
         start = scene.speed_scale / scene.gap
 
         def make(reg):
@@ -161,7 +167,6 @@ def _cold(scene: Cylinder, options: dict) -> SteadyResult:
         init = make(start).state_from_arrays(*guess)
         return homotopy(make, start, scene.regularisation, factor=HOMOTOPY_FACTOR,
                         initial=init, **options)
-    pde = CylinderPDE(scene)
     if m.has_friction:
         target = m["frictional_viscosity"].par[1]
         start = max(scene.speed_scale / scene.gap, target)
@@ -203,11 +208,10 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
     def cold(shape):
         return _cold(scene.with_(cells_r=shape[0], cells_z=shape[1]), solver_options)
 
-    # kinetic warm starts go straight to Newton (its factors reused as chords: measured
-    # 3x faster on 64 x 64); the mu(I) cell is too stiff for that and ramps up from WARM_DTAU
-    warm = NEWTON_DTAU if scene.model.is_kinetic else WARM_DTAU
-    result = refine_grid(make, scene.shape, coarsest=coarsest, first=cold, warm_dtau=warm,
-                         **solver_options)
+    # warm starts go straight to Newton (kinetic: its factors reused as chords, measured 3x
+    # faster on 64 x 64 than a ramp from WARM_DTAU; mu(I): primal-dual Newton steps)
+    result = refine_grid(make, scene.shape, coarsest=coarsest, first=cold,
+                         warm_dtau=NEWTON_DTAU, **solver_options)
     return CylinderSolution(scene, pde, result)
 
 

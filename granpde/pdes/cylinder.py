@@ -47,6 +47,7 @@ class CylinderPDE(GranularPDEBase):
         self.a = geometry(scene)
         self.b = scene_parameters(scene)
         self.c = wall_table(scene)
+        self._work = None  # a viscous cell's carried-over dual variable (inherit)
 
     @property
     def kinetic(self) -> bool:
@@ -65,7 +66,15 @@ class CylinderPDE(GranularPDEBase):
         fns = self.scene.model.runtime[1]
         if self.kinetic:
             return kinetic.rates.get(), self.kernel.args, fns
-        return viscous.rates.get(), (self.a, self.b, self.c, np.zeros(0)), fns
+        w = viscous.work(self.scene.shape) if self._work is None else self._work.copy()
+        return viscous.rates.get(), (self.a, self.b, self.c, w), fns
+
+    def inherit(self, coarse: CylinderPDE, data: np.ndarray) -> None:
+        """Carry solver state from the steady state ``data`` of this cell on a coarser
+        grid (grid sequencing): a viscous cell's dual variable (:mod:`.cylinder_viscous`)."""
+        if not self.kinetic and coarse.scene.model.family == "mu_i":
+            self._work = viscous.dual_work((coarse.a, coarse.b, coarse.c, coarse.scene.shape),
+                                           data, (self.a, self.b, self.c, self.scene.shape))
 
     def rates(self, data: np.ndarray) -> np.ndarray:
         """The compiled right-hand side of ``data`` (fields [+ packing gap], cells)."""
@@ -188,7 +197,7 @@ class CylinderPDE(GranularPDEBase):
             step = MU_I_STEP if rate_dependent else None
             return SteadySpec(fields=(FieldSpec("u_theta", scale=v),),
                               time_scale=self.time_scale, cross=not rate_dependent,
-                              difference_step=step)
+                              difference_step=step, exact_jacobian=viscous.jacobian)
         return SteadySpec(
             fields=(FieldSpec("u_theta", scale=v), FieldSpec("temperature", transform="log"),
                     FieldSpec("nu", transform="logit", upper=s.model.nu_max)),

@@ -9,12 +9,29 @@ viscosity is the constant :math:`\eta` of a Newtonian model, or the regularised
 :math:`\dot\gamma = (\dot\gamma_n^2 + \dot\gamma_t^2)^{1/2}`. Momentum in torque-flux
 form (:mod:`.cylinder_common`), :math:`\rho_s\phi\,\partial_t u = \Delta_r G/(r^2h_r) +
 \Delta_z F/h_z`. Walls: no slip, frictionless, or the axis.
+
+The steady solver gets the exact sparse Jacobian (:func:`jacobian`) from each face's
+stencil (:func:`face_stencil`). For mu(I) it is the primal-dual Newton matrix of Chan,
+Golub and Mulet's total-variation method: the face stress is :math:`\mu(I)p\lambda_n`
+with the dual variable :math:`\lambda = \dot{\boldsymbol\gamma}/
+(\dot\gamma^2 + \dot\gamma_{reg}^2)^{1/2}`, linearised in :math:`(u, \lambda)` and
+:math:`\lambda` eliminated face by face. The plain Newton matrix has, along
+:math:`\dot{\boldsymbol\gamma}`, the slope :math:`\mu p\dot\gamma_{reg}^2/
+(\dot\gamma^2 + \dot\gamma_{reg}^2)^{3/2}`, nearly zero wherever the material flows, so
+its steps overshoot by orders of magnitude; the primal-dual one replaces
+:math:`\dot{\boldsymbol\gamma}/(\dot\gamma^2 + \dot\gamma_{reg}^2)^{1/2}` in that
+rank-one term by :math:`\lambda`, which is updated by the linearised dual equation along
+each step and kept in :math:`|\lambda| \le 1`. Both matrices coincide at a steady state,
+so Newton still converges quadratically; the rates, and so the solution, are unchanged.
+The dual variable lives in the kernel's work array (:func:`work`), and can be carried
+from a coarser grid (:func:`dual_work`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from scipy.interpolate import RegularGridInterpolator
 
 from .. import core
 from ..closures.runtime import compiled_on_use
@@ -29,18 +46,23 @@ from .cylinder_common import (
     unpack,
     wall_row,
 )
-from .spec import RATES
+from .spec import JACOBIAN, RATES
 
 #: rows of the r-face and z-face arrays the kernel fills
 ROWS = ("torque", "shear_rate", "viscosity")
+#: most cells in a face's stencil: two for its own rate, four for its transverse rate
+STENCIL = 6
+#: state of the dual variable in the work array: none yet, at the stored u, given
+NO_DUAL, DUAL_AT_U, DUAL_GIVEN = 0.0, 1.0, 2.0
 
 
 @njit(cache=True)
 def viscosity(model, fns, eta, pressure, rate, d, rho, reg):
-    """The face viscosity: ``eta`` of a Newtonian model, else the regularised mu(I) one."""
+    """The face viscosity and its derivative in the rate: ``(eta, 0)`` of a Newtonian
+    model, else the regularised mu(I) pair."""
     if int(model[2 + core.MU_I]) == core.ABSENT:
-        return eta
-    return core.mu_i_viscosity(model, fns, pressure, rate, d, rho, reg)[0]
+        return eta, 0.0
+    return core.mu_i_viscosity(model, fns, pressure, rate, d, rho, reg)
 
 
 @njit(cache=True)
@@ -69,7 +91,7 @@ def fluxes(data, fr, fz, a, b, c, fns):
             across = across_r_face(rate_z, i, j)
             p = core.hydrostatic_pressure(p_top, rho, frac, g, height - z_c[j])
             mu = viscosity(model, fns, eta, p, np.sqrt(rate * rate + across * across), d, rho,
-                           reg)
+                           reg)[0]
             fr[0, i, j] = r_f[i] ** 2 * mu * rate
             fr[1, i, j], fr[2, i, j] = rate, mu
     for i in range(nr):
@@ -84,7 +106,7 @@ def fluxes(data, fr, fz, a, b, c, fns):
             across = across_z_face(rate_r, i, j)
             p = core.hydrostatic_pressure(p_top, rho, frac, g, height - z_f[j])
             mu = viscosity(model, fns, eta, p, np.sqrt(rate * rate + across * across), d, rho,
-                           reg)
+                           reg)[0]
             fz[0, i, j] = mu * rate
             fz[1, i, j], fz[2, i, j] = rate, mu
 
@@ -107,3 +129,242 @@ def rates(data, out, a, b, c, w, fns):
         _rates(data, out, a, b, c, fns)
     except Exception:
         out[:] = np.nan
+
+
+# the exact Jacobian -----------------------------------------------------------------------
+def work(shape: tuple[int, int]) -> np.ndarray:
+    """A fresh work array of an (N_r, N_z) cell: the dual state, the u of the last Jacobian,
+    then (lambda_n, lambda_t) of each r-face and of each z-face."""
+    nr, nz = shape
+    return np.zeros(1 + nr * nz + 2 * ((nr + 1) * nz + nr * (nz + 1)))
+
+
+@njit(cache=True)
+def face_stencil(axis, i, j, nr, nz, hr, hz, r_c, r_f, c, cells, own, across):
+    """The face (i, j) of ``axis`` (0: r-faces, 1: z-faces) as linear functions of u: its
+    rate is ``sum own[k] u[cells[k]] + constant``, its transverse rate ``sum across[k]
+    u[cells[k]]`` (the kernel's :func:`fluxes`). Returns ``(count, constant)``; count 0:
+    a frictionless wall or the axis, which carries no stress."""
+    n, constant = 0, 0.0
+    if axis == 0:
+        if 0 < i < nr:
+            cells[0], own[0], across[0] = (i - 1) * nz + j, -r_f[i] / (r_c[i - 1] * hr), 0.0
+            cells[1], own[1], across[1] = i * nz + j, r_f[i] / (r_c[i] * hr), 0.0
+            n, lo, hi, weight = 2, i - 1, i, 0.5
+        else:
+            row = wall_row(c, 0 if i == 0 else 1, j, nr, nz)
+            if int(row[1]) != NO_SLIP:
+                return 0, 0.0
+            cell, sign = (0, 1.0) if i == 0 else (nr - 1, -1.0)
+            cells[0], own[0], across[0] = cell * nz + j, sign * 2.0 * r_f[i] / (r_c[cell] * hr), 0.0
+            n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * row[0] / hr
+        down, up = max(j - 1, 0), min(j + 1, nz - 1)
+        for side in range(lo, hi + 1):  # the cells' central z-rates, averaged
+            scale = weight / ((up - down) * hz)
+            cells[n], own[n], across[n] = side * nz + up, 0.0, scale
+            cells[n + 1], own[n + 1], across[n + 1] = side * nz + down, 0.0, -scale
+            n += 2
+        return n, constant
+    if 0 < j < nz:
+        cells[0], own[0], across[0] = i * nz + j - 1, -1.0 / hz, 0.0
+        cells[1], own[1], across[1] = i * nz + j, 1.0 / hz, 0.0
+        n, lo, hi, weight = 2, j - 1, j, 0.5
+    else:
+        row = wall_row(c, 2 if j == 0 else 3, i, nr, nz)
+        if int(row[1]) != NO_SLIP:
+            return 0, 0.0
+        cell, sign = (0, 1.0) if j == 0 else (nz - 1, -1.0)
+        cells[0], own[0], across[0] = i * nz + cell, sign * 2.0 / hz, 0.0
+        n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * row[0] / hz
+    down, up = max(i - 1, 0), min(i + 1, nr - 1)
+    for side in range(lo, hi + 1):  # the cells' central r d(u/r)/dr, averaged
+        scale = weight * r_c[i] / ((up - down) * hr)
+        cells[n], own[n], across[n] = up * nz + side, 0.0, scale / r_c[up]
+        cells[n + 1], own[n + 1], across[n + 1] = down * nz + side, 0.0, -scale / r_c[down]
+        n += 2
+    return n, constant
+
+
+@njit(cache=True)
+def _apply(u, n, constant, cells, own, across):
+    """The face's (rate, transverse rate) at ``u`` (flat)."""
+    rate, trans = constant, 0.0
+    for k in range(n):
+        rate += own[k] * u[cells[k]]
+        trans += across[k] * u[cells[k]]
+    return rate, trans
+
+
+@njit(cache=True)
+def _faces(nr, nz):
+    """(axis, i, j, flat face index within its axis) of every face, r-faces first."""
+    out = np.empty((2 * nr * nz + nr + nz, 4), dtype=np.int64)
+    k = 0
+    for axis in range(2):
+        ni, nj = (nr + 1, nz) if axis == 0 else (nr, nz + 1)
+        for i in range(ni):
+            for j in range(nj):
+                out[k, 0], out[k, 1], out[k, 2], out[k, 3] = axis, i, j, i * nj + j
+                k += 1
+    return out
+
+
+@njit(cache=True)
+def _dual_step(u, w, a, b, c):
+    """The dual variable at ``u`` (flat) in the work array: from the linearised dual
+    equation along the move from the stored u (Newton's update of the mixed system), or
+    g / (g^2 + reg^2)^(1/2) at u if there is none; then |lambda| <= 1 and u stored."""
+    nr, nz, hr, hz, r_c, r_f = unpack(a, b)
+    reg, cells = b[11], u.size
+    state = w[0]
+    old = w[1:1 + cells]
+    lam = w[1 + cells:]
+    idx = np.empty(STENCIL, dtype=np.int64)
+    own, across = np.empty(STENCIL), np.empty(STENCIL)
+    base_z = 2 * (nr + 1) * nz
+    for face in _faces(nr, nz):
+        axis, i, j, f = face[0], face[1], face[2], face[3]
+        at = 2 * f + (0 if axis == 0 else base_z)
+        n, constant = face_stencil(axis, i, j, nr, nz, hr, hz, r_c, r_f, c, idx, own, across)
+        if n == 0:
+            lam[at], lam[at + 1] = 0.0, 0.0
+            continue
+        if state == DUAL_GIVEN:
+            continue
+        gn, gt = _apply(u, n, constant, idx, own, across)
+        if state == NO_DUAL:
+            big = np.sqrt(gn * gn + gt * gt + reg * reg)
+            lam[at], lam[at + 1] = gn / big, gt / big
+            continue
+        on, ot = _apply(old, n, constant, idx, own, across)
+        big = np.sqrt(on * on + ot * ot + reg * reg)
+        move = (on * (gn - on) + ot * (gt - ot)) / big
+        ln, lt = (gn - lam[at] * move) / big, (gt - lam[at + 1] * move) / big
+        size = max(1.0, np.sqrt(ln * ln + lt * lt))
+        lam[at], lam[at + 1] = ln / size, lt / size
+    if state == DUAL_GIVEN:  # projected once
+        for k in range(0, lam.size, 2):
+            size = max(1.0, np.sqrt(lam[k] ** 2 + lam[k + 1] ** 2))
+            lam[k], lam[k + 1] = lam[k] / size, lam[k + 1] / size
+    old[:] = u
+    w[0] = DUAL_AT_U
+
+
+@njit(cache=True)
+def _jacobian(data, values, cptr, cidx, a, b, c, w, fns):
+    nr, nz, hr, hz, r_c, r_f = unpack(a, b)
+    rho, d, g, p_top, frac, eta, reg, height = b[4], b[5], b[6], b[7], b[9], b[10], b[11], b[12]
+    z_c, z_f = a[2 * nr + 1:2 * nr + 1 + nz], a[2 * nr + 1 + nz:]
+    model = b[MODEL:]
+    u = data[0]
+    dual = int(model[2 + core.MU_I]) != core.ABSENT and w.size > 0
+    if dual:
+        _dual_step(u, w, a, b, c)
+    lam = w[1 + u.size:]
+    base_z = 2 * (nr + 1) * nz
+    values[:] = 0.0
+    idx = np.empty(STENCIL, dtype=np.int64)
+    own, across = np.empty(STENCIL), np.empty(STENCIL)
+    inertia = rho * frac
+    for face in _faces(nr, nz):
+        axis, i, j = face[0], face[1], face[2]
+        n, constant = face_stencil(axis, i, j, nr, nz, hr, hz, r_c, r_f, c, idx, own, across)
+        if n == 0:
+            continue
+        gn, gt = _apply(u, n, constant, idx, own, across)
+        mag = np.sqrt(gn * gn + gt * gt)
+        depth = height - (z_c[j] if axis == 0 else z_f[j])
+        p = core.hydrostatic_pressure(p_top, rho, frac, g, depth)
+        mu, slope = viscosity(model, fns, eta, p, mag, d, rho, reg)
+        # d(eta gn) = eta d gn + gn (d eta / d mag) (g . dg) / mag; primal-dual: the
+        # gn / (mag^2 + reg^2)^(1/2) inside that rank-one term is lambda_n
+        rank = 0.0
+        if mag > 0.0:
+            rank = gn * slope / mag
+            if dual:
+                at = 2 * face[3] + (0 if axis == 0 else base_z)
+                rank = lam[at] * np.sqrt(mag * mag + reg * reg) * slope / mag
+        weight = r_f[i] ** 2 if axis == 0 else 1.0
+        for k in range(n):
+            df = weight * (mu * own[k] + rank * (gn * own[k] + gt * across[k]))
+            col = idx[k]
+            if axis == 0:  # the lower face of cell (i, j), the upper one of (i - 1, j)
+                if i < nr:
+                    _add(values, cptr, cidx, i * nz + j, col, -df / (r_c[i] ** 2 * hr * inertia))
+                if i > 0:
+                    _add(values, cptr, cidx, (i - 1) * nz + j, col,
+                         df / (r_c[i - 1] ** 2 * hr * inertia))
+            else:
+                if j < nz:
+                    _add(values, cptr, cidx, i * nz + j, col, -df / (hz * inertia))
+                if j > 0:
+                    _add(values, cptr, cidx, i * nz + j - 1, col, df / (hz * inertia))
+
+
+@njit(cache=True)
+def _add(values, cptr, cidx, row, col, v):
+    for k in range(cptr[row], cptr[row + 1]):
+        if cidx[k] == col:
+            values[k] += v
+            return
+
+
+@compiled_on_use(JACOBIAN)
+def jacobian(data, values, cptr, cidx, a, b, c, w, fns):
+    """The exact Jacobian of :func:`rates` (Newtonian), or its primal-dual Newton matrix
+    (mu(I), the dual variable in ``w``; :func:`work`), per pair of cells of the pattern
+    (a :data:`~granpde.pdes.spec.JACOBIAN` function; NaN where a closure fails)."""
+    try:
+        _jacobian(data, values, cptr, cidx, a, b, c, w, fns)
+    except Exception:
+        values[:] = np.nan
+
+
+@njit(cache=True)
+def normalised_rates(data, a, b, c, out_r, out_z):
+    """g / (g^2 + reg^2)^(1/2) (the converged dual variable) of ``data``: (2, N_r + 1, N_z)
+    on r-faces and (2, N_r, N_z + 1) on z-faces, zero where a face carries no stress."""
+    nr, nz, hr, hz, r_c, r_f = unpack(a, b)
+    reg = b[11]
+    idx = np.empty(STENCIL, dtype=np.int64)
+    own, across = np.empty(STENCIL), np.empty(STENCIL)
+    for face in _faces(nr, nz):
+        axis, i, j = face[0], face[1], face[2]
+        out = out_r if axis == 0 else out_z
+        n, constant = face_stencil(axis, i, j, nr, nz, hr, hz, r_c, r_f, c, idx, own, across)
+        gn, gt = _apply(data[0], n, constant, idx, own, across)
+        big = np.sqrt(gn * gn + gt * gt + reg * reg)
+        out[0, i, j], out[1, i, j] = (gn / big, gt / big) if big > 0.0 else (0.0, 0.0)
+
+
+def _face_points(a: np.ndarray, shape: tuple[int, int]):
+    """(r, z) coordinates of the r-faces and of the z-faces."""
+    nr, nz = shape
+    r_c, r_f = a[:nr], a[nr:2 * nr + 1]
+    z_c, z_f = a[2 * nr + 1:2 * nr + 1 + nz], a[2 * nr + 1 + nz:]
+    return (r_f, z_c), (r_c, z_f)
+
+
+def dual_work(coarse: tuple, data: np.ndarray, fine: tuple) -> np.ndarray:
+    """A work array for the cell ``fine`` = ``(a, b, c, shape)`` holding the dual variable
+    of the steady state ``data`` (fields, cells) of the same cell ``coarse`` on a coarser
+    grid, interpolated bilinearly on the faces (a grid-sequencing start: the dual variable
+    of the interpolated u is far from the converged one wherever the material barely
+    moves, the rates there being below the interpolation error)."""
+    a, b, c, shape = coarse
+    nr, nz = shape
+    lam_r, lam_z = np.zeros((2, nr + 1, nz)), np.zeros((2, nr, nz + 1))
+    normalised_rates(np.ascontiguousarray(data, dtype=float).reshape(1, -1), a, b, c, lam_r,
+                     lam_z)
+    out = work(fine[3])
+    nf, zf = fine[3]
+    parts = []
+    for source, target, lam in zip(_face_points(a, shape), _face_points(fine[0], fine[3]),
+                                   (lam_r, lam_z), strict=True):
+        points = np.stack([x.ravel() for x in np.meshgrid(*target, indexing="ij")], axis=-1)
+        rows = [RegularGridInterpolator(source, part, bounds_error=False, fill_value=None)(
+            points) for part in lam]
+        parts.append(np.stack(rows, axis=1).ravel())  # (lambda_n, lambda_t) per face
+    out[0] = DUAL_GIVEN
+    out[1 + nf * zf:] = np.concatenate(parts)
+    return out

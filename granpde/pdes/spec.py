@@ -7,7 +7,8 @@ a 2-D grid's cells flattened in C order) into ``out``, four 1-D arrays the
 kernel defines (parameters, and work space it may keep between calls) and the
 addresses of the closure-function slots ``fns`` (:mod:`granpde.closures.runtime`).
 The solver loops receive the function's address (``cfunc.address``) and compile
-once, whatever the PDE.
+once, whatever the PDE. A PDE may also hand the sparse path its own Jacobian
+(:data:`JACOBIAN`, ``SteadySpec.exact_jacobian``).
 """
 
 from __future__ import annotations
@@ -19,14 +20,18 @@ from numba import types
 
 from ..closures.runtime import ADDRESSES, function_at
 
-_A1, _A2 = types.float64[::1], types.float64[:, ::1]
+_A1, _A2, _I1 = types.float64[::1], types.float64[:, ::1], types.int64[::1]
 #: ``rates(data, out, a, b, c, w, fns)``
 RATES = types.void(_A2, _A2, _A1, _A1, _A1, _A1, ADDRESSES)
 #: ``block(data, lower, diag, upper, a, b, c, w, fns)``: an exact tridiagonal derivative
 BLOCK = types.void(_A2, _A1, _A1, _A1, _A1, _A1, _A1, _A1, ADDRESSES)
-#: compiled code's view of a RATES or BLOCK function at a machine address
+#: ``jacobian(data, values, cptr, cidx, a, b, c, w, fns)``: the derivatives of the rates
+#: per pair of cells of the sparse path's pattern (see ``SteadySpec.exact_jacobian``)
+JACOBIAN = types.void(_A2, _A1, _I1, _I1, _A1, _A1, _A1, _A1, ADDRESSES)
+#: compiled code's view of a RATES, BLOCK or JACOBIAN function at a machine address
 rates_at = function_at(types.FunctionType(RATES))
 block_at = function_at(types.FunctionType(BLOCK))
+jacobian_at = function_at(types.FunctionType(JACOBIAN))
 
 TRANSFORMS = ("identity", "log", "logit")
 
@@ -90,6 +95,17 @@ class SteadySpec:
             sqrt(machine epsilon)); rates that change on a scale far below the unknowns'
             own (a regularised yield stress) want a smaller one: the truncation error
             falls with the step, the round-off error grows only as epsilon / step.
+        exact_jacobian: a :data:`JACOBIAN` function
+            ``f(data, values, cptr, cidx, a, b, c, w, fns)`` (the rate kernel's
+            arguments) that replaces the sparse path's finite differences: for each cell
+            i, each cell j = ``cidx[cptr[i] + k]`` of its pattern row (the cells its rate
+            depends on, :class:`~granpde.solvers.sparse_jacobian.Pattern`) and each pair
+            of fields g, f it sets ``values[(cptr[i] + k) nf^2 + g nf + f]`` to
+            d rate_g(i) / d data_f(j). Called at every Jacobian evaluation, it may keep
+            state in the work array ``w`` and return a Newton matrix other than the
+            plain derivative (a primal-dual linearisation, :mod:`.cylinder_viscous`): the
+            solver's answer depends only on the rates, the matrix only on the path there.
+            Used on the sparse path (2-D grids, or ``method="sparse"``).
     """
 
     fields: tuple[FieldSpec, ...]
@@ -102,6 +118,7 @@ class SteadySpec:
     central: bool | None = None
     cross: bool = False
     difference_step: float | None = None
+    exact_jacobian: object | None = None
 
     @classmethod
     def default(cls, state) -> SteadySpec:

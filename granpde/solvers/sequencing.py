@@ -5,7 +5,8 @@ Each axis is halved while its number of cells is even and the half at least
 still can). The coarsest grid is solved cold (by ``first``); every finer grid starts
 from the coarser solution's unknowns interpolated (multi-)linearly in the solver's
 variables (log T, logit nu: the guess stays admissible), with pseudo time steps that
-start near Newton's.
+start near Newton's; a PDE with an ``inherit(coarse_pde, data)`` method also receives the
+coarser steady state to carry solver state over (a dual variable).
 """
 
 from __future__ import annotations
@@ -68,6 +69,8 @@ def refine_grid(make_pde: Callable[[tuple[int, ...]], object], shape: tuple[int,
         pde, state = made(s)
         coarse = stages[-1].problem.pde.grid.axes_coords
         guess = interpolate_grid(stages[-1].unknowns, coarse, pde.grid.axes_coords)
+        if hasattr(pde, "inherit"):
+            pde.inherit(stages[-1].problem.pde, stages[-1].data)
         try:
             stages.append(solve_steady(pde, state, unknowns=guess,
                                        **{"dtau": warm_dtau, **options}))

@@ -11,7 +11,8 @@ grid it is the banded path's, so both paths see the same finite differences.
 
 The unknowns are interleaved per cell (``cell * fields + position``, the positions
 permuted so that a constrained field comes last); the matrix is CSR with sorted columns,
-its values filled by the compiled :func:`coloured_jacobian` (cached on disk, any PDE).
+its values filled by the compiled :func:`coloured_jacobian` (cached on disk, any PDE), or
+by :func:`exact_jacobian` from a PDE's own derivatives (``SteadySpec.exact_jacobian``).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from ..core import to_x
-from ..pdes.spec import block_at, rates_at
+from ..pdes.spec import block_at, jacobian_at, rates_at
 from ._compiled import _CBRT_EPS, _EPS, residual
 
 
@@ -227,6 +228,33 @@ def coloured_jacobian(rates_address, block_address, a, b, c, w, fns, y, r0, kind
                     values[start + k * nf + p] = up[i] * tscale / d[i] * d[j]
                 elif j == i - 1:
                     values[start + k * nf + p] = lower[i] * tscale / d[i] * d[j]
+
+
+@njit(cache=True)
+def exact_jacobian(jacobian_address, a, b, c, w, fns, y, kinds, scale, upper, tscale,
+                   complements, order, cptr, cidx, blocks, values):
+    """CSR values of dR/dy (structure of :meth:`Pattern.matrix_structure`) from the PDE's
+    :data:`~granpde.pdes.spec.JACOBIAN` function at this address (its per-cell-pair
+    derivatives in ``blocks``), in the residual's scaling: dR_i/dy_j = tscale /
+    (dx/dy)_i * d rate_i / dx_j * (dx/dy)_j."""
+    jacobian = jacobian_at(jacobian_address)
+    nf, nc = y.shape
+    pos = np.empty(nf, dtype=np.int64)
+    for p in range(nf):
+        pos[order[p]] = p
+    x = np.empty((nf + complements, nc))
+    dxdy = np.empty_like(y)
+    to_x(y, kinds, scale, upper, x, dxdy)
+    jacobian(x, blocks, cptr, cidx, a, b, c, w, fns)
+    for i in range(nc):
+        deg = cptr[i + 1] - cptr[i]
+        for k in range(deg):
+            j = cidx[cptr[i] + k]
+            for g in range(nf):
+                start = nf * nf * cptr[i] + pos[g] * deg * nf + k * nf
+                for f in range(nf):
+                    values[start + pos[f]] = blocks[(cptr[i] + k) * nf * nf + g * nf + f] \
+                        * tscale / dxdy[g, i] * dxdy[f, j]
 
 
 @lru_cache(maxsize=32)

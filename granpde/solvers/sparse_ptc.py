@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..closures.runtime import CompiledOnUse
 from ._compiled import constraint_row
 from ._ptc import (
     CHORD_INNER,
@@ -27,7 +28,7 @@ from ._ptc import (
     STALLED,
     STEP_TOL,
 )
-from .sparse_jacobian import coloured_jacobian, pattern
+from .sparse_jacobian import coloured_jacobian, exact_jacobian, pattern
 from .sparse_linear import KRYLOV_UNKNOWNS, Singular, SparseSystem
 
 METHODS = ("auto", "direct", "krylov")
@@ -61,6 +62,13 @@ class SparseNewton:
         self.method = "krylov" if krylov else "direct"
         self.row = np.zeros(nf * nc)
         self.central = problem.central
+        exact = spec.exact_jacobian
+        self.exact = exact.get() if isinstance(exact, CompiledOnUse) else exact
+        if self.exact is not None:
+            self.blocks = np.zeros(self.indices.size)
+        #: a PDE's own Jacobian is cheap and may carry state (a dual variable): every
+        #: Newton iteration takes a fresh one, no chord steps
+        self.fresh = self.exact is not None
 
     def residual(self, y) -> float:
         """R(y) into ``p.res``; returns max |scaled residual|."""
@@ -69,16 +77,25 @@ class SparseNewton:
 
     def jacobian(self, y) -> None:
         p = self.p
-        ptr, cells = self.pattern.colour_groups
         cptr, cidx = self.pattern.neighbours
+        if self.exact is not None:
+            exact_jacobian(self.exact.address, *p.args, p.fns, y, p.kinds, p.transforms.scale,
+                           p.transforms.upper, p.spec.time_scale, p.complements, p.order_array,
+                           cptr, cidx, self.blocks, self.values)
+        else:
+            self._coloured(y, cptr, cidx)
+        if self.bordered:
+            constraint_row(y, p.kinds, p.transforms.scale, p.transforms.upper, p.cfield,
+                           p.weights, p.target, p.shape[0], self.row)
+
+    def _coloured(self, y, cptr, cidx):
+        p = self.p
+        ptr, cells = self.pattern.colour_groups
         tptr, trow, tpos = self.pattern.transpose
         coloured_jacobian(p.rates.address, p.block.address, *p.args, p.fns, y, self.res,
                           *p._common(), p.complements, p.exact_field, self.central,
                           spec_step(p.spec), p.order_array, ptr,
                           cells, cptr, cidx, tptr, trow, tpos, self.values)
-        if self.bordered:
-            constraint_row(y, p.kinds, p.transforms.scale, p.transforms.upper, p.cfield,
-                           p.weights, p.target, p.shape[0], self.row)
 
     def factor(self, shift: float) -> bool:
         try:
@@ -170,7 +187,7 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
                 if size <= 1e-10 + 1e-3 * np.max(np.abs(y - y0)):
                     ok = True
                     break
-                if size > 0.3 * last:
+                if size > 0.3 * last or newton.fresh:
                     have_lu = False
                 last = size
             if ok:
@@ -191,7 +208,8 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
         norm = float(np.max(np.abs(newton.p.scaled)))
         # a fast step passes its Jacobian on, unless a stale Jacobian's step left most of
         # the residual
-        chord = inner <= CHORD_INNER and not (stale and norm > CHORD_RATE * last_norm)
+        chord = inner <= CHORD_INNER and not (stale and norm > CHORD_RATE * last_norm) \
+            and not newton.fresh
         stall = stall + 1 if norm > 0.5 * best else 0
         best = min(best, norm)
         history[iteration] = norm

@@ -264,8 +264,12 @@ class SteadyProblem:
         if self.exact_field >= 0 and len(self.grid_shape) != 1:
             msg = "an exact_block is available on 1-D grids only"
             raise ValueError(msg)
+        exact = self.spec.exact_jacobian is not None
+        if exact and method == "banded":
+            msg = "an exact_jacobian needs the sparse path; use method='sparse' or 'krylov'"
+            raise ValueError(msg)
         if method == "auto":
-            return "banded" if len(self.grid_shape) == 1 else "sparse-auto"
+            return "banded" if len(self.grid_shape) == 1 and not exact else "sparse-auto"
         return method
 
     def worst(self) -> tuple[str, int]:
