@@ -27,11 +27,6 @@ KINETIC_FIELDS = ("u_theta", "temperature", "nu")
 VISCOUS_FIELDS = ("u_theta",)
 #: the shear rate below which the first guess of T does not follow the shear (of V / gap)
 RATE_FLOOR = 1e-3
-#: relative finite-difference step of the mu(I) cell: its viscosity changes over the
-#: regularisation rate, ~1e-3 of the drive's, so the default step (1.5e-8 of V) would
-#: leave a 1e-3 error in the Jacobian there (measured: Newton then contracts by ~0.1 per
-#: step instead of quadratically)
-MU_I_STEP = 1e-10
 
 
 class CylinderPDE(GranularPDEBase):
@@ -194,10 +189,11 @@ class CylinderPDE(GranularPDEBase):
         v = s.speed_scale
         rate_dependent = s.model.has_friction or s.model.family == "mu_i"
         if not self.kinetic:
-            step = MU_I_STEP if rate_dependent else None
+            if not rate_dependent:  # linear: the finite differences are exact
+                return SteadySpec(fields=(FieldSpec("u_theta", scale=v),),
+                                  time_scale=self.time_scale, cross=True)
             return SteadySpec(fields=(FieldSpec("u_theta", scale=v),),
-                              time_scale=self.time_scale, cross=not rate_dependent,
-                              difference_step=step, exact_jacobian=viscous.jacobian)
+                              time_scale=self.time_scale, exact_jacobian=viscous.jacobian)
         return SteadySpec(
             fields=(FieldSpec("u_theta", scale=v), FieldSpec("temperature", transform="log"),
                     FieldSpec("nu", transform="logit", upper=s.model.nu_max)),

@@ -139,53 +139,54 @@ def work(shape: tuple[int, int]) -> np.ndarray:
     return np.zeros(1 + nr * nz + 2 * ((nr + 1) * nz + nr * (nz + 1)))
 
 
-@njit(cache=True)
-def face_stencil(axis, i, j, nr, nz, hr, hz, r_c, r_f, c, cells, own, across):
+@njit(cache=True, inline='always')
+def face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c, cells, own, across):
     """The face (i, j) of ``axis`` (0: r-faces, 1: z-faces) as linear functions of u: its
     rate is ``sum own[k] u[cells[k]] + constant``, its transverse rate ``sum across[k]
-    u[cells[k]]`` (the kernel's :func:`fluxes`). Returns ``(count, constant)``; count 0:
-    a frictionless wall or the axis, which carries no stress."""
+    u[cells[k]]`` (the kernel's :func:`fluxes`; ``ihr``, ``ihz``, ``inv_r``: 1 / h_r,
+    1 / h_z, 1 / r_c). Returns ``(count, constant)``; count 0: a frictionless wall or the
+    axis, which carries no stress."""
     n, constant = 0, 0.0
     if axis == 0:
         if 0 < i < nr:
-            cells[0], own[0], across[0] = (i - 1) * nz + j, -r_f[i] / (r_c[i - 1] * hr), 0.0
-            cells[1], own[1], across[1] = i * nz + j, r_f[i] / (r_c[i] * hr), 0.0
+            cells[0], own[0], across[0] = (i - 1) * nz + j, -r_f[i] * inv_r[i - 1] * ihr, 0.0
+            cells[1], own[1], across[1] = i * nz + j, r_f[i] * inv_r[i] * ihr, 0.0
             n, lo, hi, weight = 2, i - 1, i, 0.5
         else:
             row = wall_row(c, 0 if i == 0 else 1, j, nr, nz)
             if int(row[1]) != NO_SLIP:
                 return 0, 0.0
             cell, sign = (0, 1.0) if i == 0 else (nr - 1, -1.0)
-            cells[0], own[0], across[0] = cell * nz + j, sign * 2.0 * r_f[i] / (r_c[cell] * hr), 0.0
-            n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * row[0] / hr
+            cells[0], own[0], across[0] = cell * nz + j, sign * 2.0 * r_f[i] * inv_r[cell] * ihr, 0.0
+            n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * row[0] * ihr
         down, up = max(j - 1, 0), min(j + 1, nz - 1)
+        scale = weight * ihz * (0.5 if up - down == 2 else 1.0)
         for side in range(lo, hi + 1):  # the cells' central z-rates, averaged
-            scale = weight / ((up - down) * hz)
             cells[n], own[n], across[n] = side * nz + up, 0.0, scale
             cells[n + 1], own[n + 1], across[n + 1] = side * nz + down, 0.0, -scale
             n += 2
         return n, constant
     if 0 < j < nz:
-        cells[0], own[0], across[0] = i * nz + j - 1, -1.0 / hz, 0.0
-        cells[1], own[1], across[1] = i * nz + j, 1.0 / hz, 0.0
+        cells[0], own[0], across[0] = i * nz + j - 1, -ihz, 0.0
+        cells[1], own[1], across[1] = i * nz + j, ihz, 0.0
         n, lo, hi, weight = 2, j - 1, j, 0.5
     else:
         row = wall_row(c, 2 if j == 0 else 3, i, nr, nz)
         if int(row[1]) != NO_SLIP:
             return 0, 0.0
         cell, sign = (0, 1.0) if j == 0 else (nz - 1, -1.0)
-        cells[0], own[0], across[0] = i * nz + cell, sign * 2.0 / hz, 0.0
-        n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * row[0] / hz
+        cells[0], own[0], across[0] = i * nz + cell, sign * 2.0 * ihz, 0.0
+        n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * row[0] * ihz
     down, up = max(i - 1, 0), min(i + 1, nr - 1)
+    scale = weight * r_c[i] * ihr * (0.5 if up - down == 2 else 1.0)
     for side in range(lo, hi + 1):  # the cells' central r d(u/r)/dr, averaged
-        scale = weight * r_c[i] / ((up - down) * hr)
-        cells[n], own[n], across[n] = up * nz + side, 0.0, scale / r_c[up]
-        cells[n + 1], own[n + 1], across[n + 1] = down * nz + side, 0.0, -scale / r_c[down]
+        cells[n], own[n], across[n] = up * nz + side, 0.0, scale * inv_r[up]
+        cells[n + 1], own[n + 1], across[n + 1] = down * nz + side, 0.0, -scale * inv_r[down]
         n += 2
     return n, constant
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _apply(u, n, constant, cells, own, across):
     """The face's (rate, transverse rate) at ``u`` (flat)."""
     rate, trans = constant, 0.0
@@ -215,6 +216,7 @@ def _dual_step(u, w, a, b, c):
     equation along the move from the stored u (Newton's update of the mixed system), or
     g / (g^2 + reg^2)^(1/2) at u if there is none; then |lambda| <= 1 and u stored."""
     nr, nz, hr, hz, r_c, r_f = unpack(a, b)
+    ihr, ihz, inv_r = 1.0 / hr, 1.0 / hz, 1.0 / r_c
     reg, cells = b[11], u.size
     state = w[0]
     old = w[1:1 + cells]
@@ -225,7 +227,8 @@ def _dual_step(u, w, a, b, c):
     for face in _faces(nr, nz):
         axis, i, j, f = face[0], face[1], face[2], face[3]
         at = 2 * f + (0 if axis == 0 else base_z)
-        n, constant = face_stencil(axis, i, j, nr, nz, hr, hz, r_c, r_f, c, idx, own, across)
+        n, constant = face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c, idx, own,
+                                           across)
         if n == 0:
             lam[at], lam[at + 1] = 0.0, 0.0
             continue
@@ -251,8 +254,27 @@ def _dual_step(u, w, a, b, c):
 
 
 @njit(cache=True)
+def _slots(cptr, cidx, nr, nz):
+    """Position in ``values`` of each row's column at offset (di, dj) (index 3 (di + 1) +
+    dj + 1), -1 where the pattern has none."""
+    out = np.full((nr * nz, 9), -1, dtype=np.int64)
+    for row in range(nr * nz):
+        i, j = row // nz, row % nz
+        for k in range(cptr[row], cptr[row + 1]):
+            col = cidx[k]
+            out[row, 3 * (col // nz - i + 1) + col % nz - j + 1] = k
+    return out
+
+
+@njit(cache=True)
+def _add(values, slots, nz, row, col, v):
+    values[slots[row, 3 * (col // nz - row // nz + 1) + col % nz - row % nz + 1]] += v
+
+
+@njit(cache=True)
 def _jacobian(data, values, cptr, cidx, a, b, c, w, fns):
     nr, nz, hr, hz, r_c, r_f = unpack(a, b)
+    ihr, ihz, inv_r = 1.0 / hr, 1.0 / hz, 1.0 / r_c
     rho, d, g, p_top, frac, eta, reg, height = b[4], b[5], b[6], b[7], b[9], b[10], b[11], b[12]
     z_c, z_f = a[2 * nr + 1:2 * nr + 1 + nz], a[2 * nr + 1 + nz:]
     model = b[MODEL:]
@@ -263,50 +285,48 @@ def _jacobian(data, values, cptr, cidx, a, b, c, w, fns):
     lam = w[1 + u.size:]
     base_z = 2 * (nr + 1) * nz
     values[:] = 0.0
+    slots = _slots(cptr, cidx, nr, nz)
     idx = np.empty(STENCIL, dtype=np.int64)
     own, across = np.empty(STENCIL), np.empty(STENCIL)
     inertia = rho * frac
-    for face in _faces(nr, nz):
-        axis, i, j = face[0], face[1], face[2]
-        n, constant = face_stencil(axis, i, j, nr, nz, hr, hz, r_c, r_f, c, idx, own, across)
-        if n == 0:
-            continue
-        gn, gt = _apply(u, n, constant, idx, own, across)
-        mag = np.sqrt(gn * gn + gt * gt)
-        depth = height - (z_c[j] if axis == 0 else z_f[j])
-        p = core.hydrostatic_pressure(p_top, rho, frac, g, depth)
-        mu, slope = viscosity(model, fns, eta, p, mag, d, rho, reg)
-        # d(eta gn) = eta d gn + gn (d eta / d mag) (g . dg) / mag; primal-dual: the
-        # gn / (mag^2 + reg^2)^(1/2) inside that rank-one term is lambda_n
-        rank = 0.0
-        if mag > 0.0:
-            rank = gn * slope / mag
-            if dual:
-                at = 2 * face[3] + (0 if axis == 0 else base_z)
-                rank = lam[at] * np.sqrt(mag * mag + reg * reg) * slope / mag
-        weight = r_f[i] ** 2 if axis == 0 else 1.0
-        for k in range(n):
-            df = weight * (mu * own[k] + rank * (gn * own[k] + gt * across[k]))
-            col = idx[k]
-            if axis == 0:  # the lower face of cell (i, j), the upper one of (i - 1, j)
-                if i < nr:
-                    _add(values, cptr, cidx, i * nz + j, col, -df / (r_c[i] ** 2 * hr * inertia))
-                if i > 0:
-                    _add(values, cptr, cidx, (i - 1) * nz + j, col,
-                         df / (r_c[i - 1] ** 2 * hr * inertia))
-            else:
-                if j < nz:
-                    _add(values, cptr, cidx, i * nz + j, col, -df / (hz * inertia))
-                if j > 0:
-                    _add(values, cptr, cidx, i * nz + j - 1, col, df / (hz * inertia))
-
-
-@njit(cache=True)
-def _add(values, cptr, cidx, row, col, v):
-    for k in range(cptr[row], cptr[row + 1]):
-        if cidx[k] == col:
-            values[k] += v
-            return
+    for axis in range(2):
+        ni, nj = (nr + 1, nz) if axis == 0 else (nr, nz + 1)
+        for i in range(ni):
+            for j in range(nj):
+                n, constant = face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c,
+                                           idx, own, across)
+                if n == 0:
+                    continue
+                gn, gt = _apply(u, n, constant, idx, own, across)
+                mag = np.sqrt(gn * gn + gt * gt)
+                depth = height - (z_c[j] if axis == 0 else z_f[j])
+                p = core.hydrostatic_pressure(p_top, rho, frac, g, depth)
+                mu, slope = viscosity(model, fns, eta, p, mag, d, rho, reg)
+                # d(eta gn) = eta d gn + gn (d eta / d mag) (g . dg) / mag; primal-dual: the
+                # gn / (mag^2 + reg^2)^(1/2) inside that rank-one term is lambda_n
+                rank = 0.0
+                if mag > 0.0:
+                    rank = gn * slope / mag
+                    if dual:
+                        at = 2 * (i * nj + j) + (0 if axis == 0 else base_z)
+                        rank = lam[at] * np.sqrt(mag * mag + reg * reg) * slope / mag
+                weight = r_f[i] ** 2 if axis == 0 else 1.0
+                # the face is the lower one of cell (i, j) and the upper one of the cell
+                # before it along the axis
+                lower, upper = i * nz + j, (i - 1) * nz + j if axis == 0 else i * nz + j - 1
+                if axis == 0:
+                    inside, before = i < nr, i > 0
+                    f_lo = 1.0 / (r_c[min(i, nr - 1)] ** 2 * hr * inertia)
+                    f_up = 1.0 / (r_c[max(i - 1, 0)] ** 2 * hr * inertia)
+                else:
+                    inside, before = j < nz, j > 0
+                    f_lo = f_up = 1.0 / (hz * inertia)
+                for k in range(n):
+                    df = weight * (mu * own[k] + rank * (gn * own[k] + gt * across[k]))
+                    if inside:
+                        _add(values, slots, nz, lower, idx[k], -df * f_lo)
+                    if before:
+                        _add(values, slots, nz, upper, idx[k], df * f_up)
 
 
 @compiled_on_use(JACOBIAN)
@@ -325,13 +345,15 @@ def normalised_rates(data, a, b, c, out_r, out_z):
     """g / (g^2 + reg^2)^(1/2) (the converged dual variable) of ``data``: (2, N_r + 1, N_z)
     on r-faces and (2, N_r, N_z + 1) on z-faces, zero where a face carries no stress."""
     nr, nz, hr, hz, r_c, r_f = unpack(a, b)
+    ihr, ihz, inv_r = 1.0 / hr, 1.0 / hz, 1.0 / r_c
     reg = b[11]
     idx = np.empty(STENCIL, dtype=np.int64)
     own, across = np.empty(STENCIL), np.empty(STENCIL)
     for face in _faces(nr, nz):
         axis, i, j = face[0], face[1], face[2]
         out = out_r if axis == 0 else out_z
-        n, constant = face_stencil(axis, i, j, nr, nz, hr, hz, r_c, r_f, c, idx, own, across)
+        n, constant = face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c, idx, own,
+                                           across)
         gn, gt = _apply(data[0], n, constant, idx, own, across)
         big = np.sqrt(gn * gn + gt * gt + reg * reg)
         out[0, i, j], out[1, i, j] = (gn / big, gt / big) if big > 0.0 else (0.0, 0.0)

@@ -8,12 +8,21 @@ transposed; on 2-D grids in a nested-dissection order of the cells. Iterative, f
 (:func:`scipy.sparse.linalg.spilu`) of the same matrix. A constraint row replaces the
 last equation; it is eliminated by a Schur complement on the leading block, as on the
 banded path (:mod:`.banded`).
+
+With ``reuse``, a new matrix is not factored at once: its systems are solved by GMRES
+preconditioned with the factors of an earlier matrix (right-preconditioned, the true
+residual to the caller's relative tolerance), and factored only when that would take more
+than :data:`REUSE_ITERATIONS` iterations (judged from the contraction of the first
+ones). Newton's matrices change little from one iteration to the next near a solution,
+so most iterations cost a few triangular solves instead of a factorisation.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import solve_triangular
 from scipy.sparse import csc_matrix, csr_matrix
+from numba import njit
 from scipy.sparse.linalg import LinearOperator, gmres, spilu, splu
 
 #: from this many unknowns the automatic choice is ILU-preconditioned GMRES: above the
@@ -24,6 +33,10 @@ KRYLOV_UNKNOWNS = 400_000
 KRYLOV_RTOL = 1e-10
 #: fill and drop tolerance of the incomplete LU
 ILU_FILL, ILU_DROP = 20.0, 1e-6
+#: default relative residual of a solve preconditioned by older factors; iteration cap
+REUSE_RTOL, REUSE_ITERATIONS = 1e-9, 12
+#: GMRES iterations after which the contraction so far predicts whether the cap suffices
+REUSE_JUDGE = 3
 
 
 class Singular(ArithmeticError):
@@ -86,6 +99,74 @@ class _Krylov(_Direct):
         return x
 
 
+@njit(cache=True)
+def _orthogonalise(v, basis, h, k):
+    """Arnoldi: v against basis[0..k] (modified Gram-Schmidt) into h[:, k], normalised
+    into basis[k + 1] (compiled: BLAS calls on these short vectors cost more in thread
+    start-up on a loaded machine than the arithmetic)."""
+    n = v.size
+    for i in range(k + 1):
+        dot = 0.0
+        for m in range(n):
+            dot += v[m] * basis[i, m]
+        h[i, k] = dot
+        for m in range(n):
+            v[m] -= dot * basis[i, m]
+    size = 0.0
+    for m in range(n):
+        size += v[m] * v[m]
+    h[k + 1, k] = np.sqrt(size)
+    if h[k + 1, k] > 0.0:
+        for m in range(n):
+            basis[k + 1, m] = v[m] / h[k + 1, k]
+
+
+@njit(cache=True)
+def _combine(y, directions):
+    """sum_k y[k] directions[k]."""
+    out = np.zeros(directions.shape[1])
+    for k in range(y.size):
+        for m in range(out.size):
+            out[m] += y[k] * directions[k, m]
+    return out
+
+
+def preconditioned_gmres(matvec, precondition, b, rtol: float, iterations: int):
+    """x with |b - A x| <= rtol |b| by GMRES from x = 0, right-preconditioned (A M^-1 z = b,
+    x = M^-1 z: the residual it tracks is the true one), in at most ``iterations`` steps
+    without restart; None if it does not get there, or if after :data:`REUSE_JUDGE` steps
+    their mean contraction would not get there in time."""
+    beta = float(np.sqrt(np.sum(b * b)))
+    if beta == 0.0:
+        return np.zeros_like(b)
+    basis = np.empty((iterations + 1, b.size))
+    directions = np.empty((iterations, b.size))
+    h = np.zeros((iterations + 1, iterations))
+    cos, sin = np.zeros(iterations), np.zeros(iterations)
+    g = np.zeros(iterations + 1)
+    basis[0], g[0] = b / beta, beta
+    for k in range(iterations):
+        directions[k] = precondition(basis[k])
+        _orthogonalise(matvec(directions[k]), basis, h, k)
+        for i in range(k):  # the earlier Givens rotations, then this column's own
+            h[i, k], h[i + 1, k] = (cos[i] * h[i, k] + sin[i] * h[i + 1, k],
+                                    -sin[i] * h[i, k] + cos[i] * h[i + 1, k])
+        radius = np.hypot(h[k, k], h[k + 1, k])
+        if radius == 0.0 or not np.isfinite(radius):
+            return None
+        cos[k], sin[k] = h[k, k] / radius, h[k + 1, k] / radius
+        h[k, k], h[k + 1, k] = radius, 0.0
+        g[k], g[k + 1] = cos[k] * g[k], -sin[k] * g[k]
+        reduction = abs(g[k + 1]) / beta
+        if reduction <= rtol:
+            y = solve_triangular(h[:k + 1, :k + 1], g[:k + 1])
+            return _combine(y, directions)
+        if k + 1 == REUSE_JUDGE and (reduction >= 1.0 or np.log(rtol) / np.log(reduction)
+                                     * REUSE_JUDGE > iterations):
+            return None
+    return None
+
+
 class SparseSystem:
     """``M = I / dtau - J`` for a CSR Jacobian structure, factored for repeated solves.
 
@@ -94,11 +175,16 @@ class SparseSystem:
     """
 
     def __init__(self, indptr, indices, *, bordered: bool = False, krylov: bool = False,
-                 order: np.ndarray | None = None):
+                 order: np.ndarray | None = None, reuse: bool = False):
         """``order``: a fill-reducing order of the unknowns for the direct solve (not
-        bordered; default COLAMD's)."""
+        bordered; default COLAMD's); ``reuse``: keep factors as a preconditioner of later
+        matrices (direct, not bordered)."""
         n = indptr.size - 1
         self.n, self.bordered = n, bordered
+        self.indptr, self.indices = indptr, indices
+        self.reuse = reuse and not bordered and not krylov
+        self.pending = None  # a matrix not factored yet (reuse)
+        self.factored = False
         rows = np.repeat(np.arange(n), np.diff(indptr))
         self.diagonal = np.nonzero(rows == indices)[0]
         solver = _Krylov if krylov else _Direct
@@ -120,7 +206,15 @@ class SparseSystem:
         values = -jacobian
         values[self.diagonal] += shift
         if not self.bordered:
+            if self.reuse and self.factored:
+                if not np.all(np.isfinite(values)):
+                    raise Singular
+                self.pending = csr_matrix((values, self.indices, self.indptr),
+                                          shape=(self.n, self.n))
+                return
+            self.pending = None
             self.inner.factor(values)
+            self.factored = True
             return
         m = self.n - 1
         self.inner.factor(values[self.keep])
@@ -132,9 +226,17 @@ class SparseSystem:
         if self.denom == 0.0 or not np.isfinite(self.denom):
             raise Singular
 
-    def solve(self, b: np.ndarray) -> np.ndarray:
-        """The solution of the factored system (a new array)."""
+    def solve(self, b: np.ndarray, rtol: float = REUSE_RTOL) -> np.ndarray:
+        """The solution of the factored system (a new array); ``rtol``: the relative
+        residual of a solve with older factors (reuse)."""
         if not self.bordered:
+            if self.pending is not None:
+                x = preconditioned_gmres(self.pending.dot, self.inner.solve, b, rtol,
+                                         REUSE_ITERATIONS)
+                if x is not None:
+                    return x
+                self.inner.factor(self.pending.data)
+                self.pending = None
             return self.inner.solve(b)
         m = self.n - 1
         x = self.inner.solve(b[:m])

@@ -5,8 +5,12 @@ from there) step for step -- implicit-Euler pseudo-time steps solved by Newton, 
 steps while the iteration contracts fast, the same pseudo-time-step control and stall
 test -- with a coloured sparse finite-difference Jacobian (:mod:`.sparse_jacobian`) and
 a sparse direct or Krylov solve (:mod:`.sparse_linear`): so on a 1-D problem both paths
-take the same iterates. The residual and the Jacobian fill are compiled; this loop
-only orchestrates them and the linear solves.
+take the same iterates. Two departures, neither on a 1-D problem with finite-difference
+Jacobians: on 2-D grids the stall test comes after one step without progress instead of
+:data:`~._ptc.STALL`; a PDE's own Jacobian (``SteadySpec.exact_jacobian``) is taken fresh
+at every Newton iteration, its systems solved with earlier factors as a preconditioner
+(:class:`~.sparse_linear.SparseSystem` ``reuse``). The residual and the Jacobian fill are
+compiled; this loop only orchestrates them and the linear solves.
 """
 
 from __future__ import annotations
@@ -29,9 +33,16 @@ from ._ptc import (
     STEP_TOL,
 )
 from .sparse_jacobian import coloured_jacobian, exact_jacobian, pattern
-from .sparse_linear import KRYLOV_UNKNOWNS, Singular, SparseSystem
+from .sparse_linear import KRYLOV_UNKNOWNS, REUSE_RTOL, Singular, SparseSystem
 
 METHODS = ("auto", "direct", "krylov")
+#: loosest relative residual of a linear solve with older factors (inexact Newton)
+REUSE_LOOSE = 1e-2
+#: from this many unknowns on 2-D grids, a new matrix's systems are first solved with the
+#: last factors as a preconditioner (:class:`SparseSystem` ``reuse``): measured 1.5x faster
+#: kinetic 128^2 cells (a factorisation 0.35 s, a triangular solve 12 ms); below, factors
+#: are cheap
+REUSE_UNKNOWNS = 10_000
 
 
 def spec_step(spec) -> float:
@@ -57,23 +68,31 @@ class SparseNewton:
         cells = self.pattern.dissection
         order = (cells[:, None] * nf + np.arange(nf)).ravel() if len(problem.grid_shape) == 2 \
             else None
-        self.system = SparseSystem(self.indptr, self.indices, bordered=self.bordered,
-                                   krylov=krylov, order=order)
-        self.method = "krylov" if krylov else "direct"
-        self.row = np.zeros(nf * nc)
-        self.central = problem.central
         exact = spec.exact_jacobian
         self.exact = exact.get() if isinstance(exact, CompiledOnUse) else exact
         if self.exact is not None:
             self.blocks = np.zeros(self.indices.size)
         #: a PDE's own Jacobian is cheap and may carry state (a dual variable): every
-        #: Newton iteration takes a fresh one, no chord steps
+        #: Newton iteration takes a fresh one (no chord steps)
         self.fresh = self.exact is not None
+        reuse = len(problem.grid_shape) == 2 and nf * nc >= REUSE_UNKNOWNS
+        self.system = SparseSystem(self.indptr, self.indices, bordered=self.bordered,
+                                   krylov=krylov, order=order, reuse=reuse)
+        self.method = "krylov" if krylov else "direct"
+        self.row = np.zeros(nf * nc)
+        self.central = problem.central
+        self.tol = 0.0  # the loop's residual threshold (set by ptc)
+        #: steps without halving the best residual before the round-off test (a plain
+        #: Newton step below STEP_TOL): the banded path's count on 1-D grids, one on 2-D
+        #: grids, where the residual's round-off floor lies above tol from ~100^2 cells on
+        #: (the kinetic cells: 3e-9 at 128^2) and every step costs a factorisation
+        self.stall_steps = STALL if len(problem.grid_shape) == 1 else 1
 
     def residual(self, y) -> float:
         """R(y) into ``p.res``; returns max |scaled residual|."""
         self.res = self.p.residual(y)
-        return float(np.max(np.abs(self.p.scaled)))
+        self.norm = float(np.max(np.abs(self.p.scaled)))
+        return self.norm
 
     def jacobian(self, y) -> None:
         p = self.p
@@ -109,8 +128,14 @@ class SparseNewton:
         rhs = self.p.interleave(step)
         if self.bordered:
             rhs[-1] = -self.res[self.p.cfield, -1]
+        # with older factors, an inexact Newton step: a linear residual below a tenth of
+        # the nonlinear one keeps the quadratic convergence, and one below a tenth of tol
+        # is all the last step needs
+        size = float(np.sqrt(rhs @ rhs))
+        rtol = min(REUSE_LOOSE, max(0.1 * self.norm, 0.1 * self.tol / size if size > 0 else 1.0,
+                                    REUSE_RTOL))
         try:
-            return self.p.deinterleave(self.system.solve(rhs))
+            return self.p.deinterleave(self.system.solve(rhs, rtol))
         except Singular:
             return np.full(self.p.shape, np.nan)
 
@@ -125,6 +150,7 @@ class SparseNewton:
 def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, history):
     """Steady state of R(y) = 0 from ``y`` (updated in place): the loop of
     :func:`._ptc.ptc`. Returns ``(status, iterations, jacobians, residual norm)``."""
+    newton.tol = tol
     norm = newton.residual(y)
     history[0] = norm
     jacobians = 1
@@ -134,12 +160,12 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
     lu_jacobians, lu_dtau = 0, 0.0
     for iteration in range(1, max_iter + 1):
         stalled = False
-        if stall >= STALL and norm < floor_tol:
+        if stall >= newton.stall_steps and norm < floor_tol:
             jacobians += 1
             jac_at_start = True
             stalled = newton.newton_size(y) < STEP_TOL
             lu_jacobians = 0
-        if not stalled and stall >= STALL:
+        if not stalled and stall >= newton.stall_steps:
             stall = 0
         if norm < tol or stalled:
             return (STALLED if stalled and norm >= tol else CONVERGED), iteration - 1, \
