@@ -205,15 +205,13 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
         return pde if shape == scene.shape else CylinderPDE(scene.with_(
             cells_r=shape[0], cells_z=shape[1]))
 
-    def cold(shape, **tol):
-        return _cold(scene.with_(cells_r=shape[0], cells_z=shape[1]), {**solver_options, **tol})
+    def cold(shape):
+        return _cold(scene.with_(cells_r=shape[0], cells_z=shape[1]), solver_options)
 
     # warm starts go straight to Newton (kinetic: its factors reused as chords, measured 3x
     # faster on 64 x 64 than a ramp from WARM_DTAU; mu(I): primal-dual Newton steps)
-    import os
-    ct = float(os.environ["CT"]) if os.environ.get("CT") else None
     result = refine_grid(make, scene.shape, coarsest=coarsest, first=cold,
-                         warm_dtau=NEWTON_DTAU, coarse_tol=ct, **solver_options)
+                         warm_dtau=NEWTON_DTAU, **solver_options)
     return CylinderSolution(scene, pde, result)
 
 

@@ -140,6 +140,18 @@ def work(shape: tuple[int, int]) -> np.ndarray:
 
 
 @njit(cache=True, inline='always')
+def _wall(c, wall, side, k, m, nr, nz):
+    """The wall at position ``k`` (0 or ``m``) along an axis, at ``side`` along the other:
+    ``(cell next to it, inward direction +-1, wall speed)``; cell -1 where it carries no
+    stress (not no-slip)."""
+    row = wall_row(c, wall, side, nr, nz)
+    if int(row[1]) != NO_SLIP:
+        return -1, 0.0, 0.0
+    cell, sign = (0, 1.0) if k == 0 else (m - 1, -1.0)
+    return cell, sign, row[0]
+
+
+@njit(cache=True, inline='always')
 def face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c, cells, own, across):
     """The face (i, j) of ``axis`` (0: r-faces, 1: z-faces) as linear functions of u: its
     rate is ``sum own[k] u[cells[k]] + constant``, its transverse rate ``sum across[k]
@@ -153,12 +165,12 @@ def face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c, cells, own, a
             cells[1], own[1], across[1] = i * nz + j, r_f[i] * inv_r[i] * ihr, 0.0
             n, lo, hi, weight = 2, i - 1, i, 0.5
         else:
-            row = wall_row(c, 0 if i == 0 else 1, j, nr, nz)
-            if int(row[1]) != NO_SLIP:
+            cell, sign, speed = _wall(c, 0 if i == 0 else 1, j, i, nr, nr, nz)
+            if cell < 0:
                 return 0, 0.0
-            cell, sign = (0, 1.0) if i == 0 else (nr - 1, -1.0)
-            cells[0], own[0], across[0] = cell * nz + j, sign * 2.0 * r_f[i] * inv_r[cell] * ihr, 0.0
-            n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * row[0] * ihr
+            cells[0], across[0] = cell * nz + j, 0.0
+            own[0] = sign * 2.0 * r_f[i] * inv_r[cell] * ihr
+            n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * speed * ihr
         down, up = max(j - 1, 0), min(j + 1, nz - 1)
         scale = weight * ihz * (0.5 if up - down == 2 else 1.0)
         for side in range(lo, hi + 1):  # the cells' central z-rates, averaged
@@ -171,12 +183,11 @@ def face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c, cells, own, a
         cells[1], own[1], across[1] = i * nz + j, ihz, 0.0
         n, lo, hi, weight = 2, j - 1, j, 0.5
     else:
-        row = wall_row(c, 2 if j == 0 else 3, i, nr, nz)
-        if int(row[1]) != NO_SLIP:
+        cell, sign, speed = _wall(c, 2 if j == 0 else 3, i, j, nz, nr, nz)
+        if cell < 0:
             return 0, 0.0
-        cell, sign = (0, 1.0) if j == 0 else (nz - 1, -1.0)
         cells[0], own[0], across[0] = i * nz + cell, sign * 2.0 * ihz, 0.0
-        n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * row[0] * ihz
+        n, lo, hi, weight, constant = 1, cell, cell, 1.0, -sign * 2.0 * speed * ihz
     down, up = max(i - 1, 0), min(i + 1, nr - 1)
     scale = weight * r_c[i] * ihr * (0.5 if up - down == 2 else 1.0)
     for side in range(lo, hi + 1):  # the cells' central r d(u/r)/dr, averaged
@@ -228,7 +239,7 @@ def _dual_step(u, w, a, b, c):
         axis, i, j, f = face[0], face[1], face[2], face[3]
         at = 2 * f + (0 if axis == 0 else base_z)
         n, constant = face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c, idx, own,
-                                           across)
+                                   across)
         if n == 0:
             lam[at], lam[at + 1] = 0.0, 0.0
             continue
@@ -266,9 +277,14 @@ def _slots(cptr, cidx, nr, nz):
     return out
 
 
-@njit(cache=True)
-def _add(values, slots, nz, row, col, v):
-    values[slots[row, 3 * (col // nz - row // nz + 1) + col % nz - row % nz + 1]] += v
+@njit(cache=True, inline='always')
+def _add(values, slots, row, di, dj, v):
+    """``v`` added at the row's column at offset (di, dj) (see :func:`_slots`); dropped
+    where the pattern has no such column (the 5-point pattern's corners, which a
+    Newtonian face, carrying no transverse rate, only ever adds zeros to)."""
+    slot = slots[row, 3 * (di + 1) + dj + 1]
+    if slot >= 0:
+        values[slot] += v
 
 
 @njit(cache=True)
@@ -313,27 +329,33 @@ def _jacobian(data, values, cptr, cidx, a, b, c, w, fns):
                 weight = r_f[i] ** 2 if axis == 0 else 1.0
                 # the face is the lower one of cell (i, j) and the upper one of the cell
                 # before it along the axis
-                lower, upper = i * nz + j, (i - 1) * nz + j if axis == 0 else i * nz + j - 1
+                lower = i * nz + j
                 if axis == 0:
+                    upper, ui, uj = lower - nz, i - 1, j
                     inside, before = i < nr, i > 0
                     f_lo = 1.0 / (r_c[min(i, nr - 1)] ** 2 * hr * inertia)
                     f_up = 1.0 / (r_c[max(i - 1, 0)] ** 2 * hr * inertia)
                 else:
+                    upper, ui, uj = lower - 1, i, j - 1
                     inside, before = j < nz, j > 0
                     f_lo = f_up = 1.0 / (hz * inertia)
                 for k in range(n):
                     df = weight * (mu * own[k] + rank * (gn * own[k] + gt * across[k]))
+                    ci = idx[k] // nz
+                    cj = idx[k] - ci * nz
                     if inside:
-                        _add(values, slots, nz, lower, idx[k], -df * f_lo)
+                        _add(values, slots, lower, ci - i, cj - j, -df * f_lo)
                     if before:
-                        _add(values, slots, nz, upper, idx[k], df * f_up)
+                        _add(values, slots, upper, ci - ui, cj - uj, df * f_up)
 
 
 @compiled_on_use(JACOBIAN)
 def jacobian(data, values, cptr, cidx, a, b, c, w, fns):
     """The exact Jacobian of :func:`rates` (Newtonian), or its primal-dual Newton matrix
-    (mu(I), the dual variable in ``w``; :func:`work`), per pair of cells of the pattern
-    (a :data:`~granpde.pdes.spec.JACOBIAN` function; NaN where a closure fails)."""
+    (mu(I), the dual variable in ``w``; :func:`work`), per pair of cells of the full
+    3 x 3 pattern (a :data:`~granpde.pdes.spec.JACOBIAN` function; NaN where a closure
+    fails). The mu(I) cell's steady spec uses it; the Newtonian one is linear and takes
+    the cheaper coloured differences on the 5-point pattern."""
     try:
         _jacobian(data, values, cptr, cidx, a, b, c, w, fns)
     except Exception:
@@ -353,7 +375,7 @@ def normalised_rates(data, a, b, c, out_r, out_z):
         axis, i, j = face[0], face[1], face[2]
         out = out_r if axis == 0 else out_z
         n, constant = face_stencil(axis, i, j, nr, nz, ihr, ihz, inv_r, r_c, r_f, c, idx, own,
-                                           across)
+                                   across)
         gn, gt = _apply(data[0], n, constant, idx, own, across)
         big = np.sqrt(gn * gn + gt * gt + reg * reg)
         out[0, i, j], out[1, i, j] = (gn / big, gt / big) if big > 0.0 else (0.0, 0.0)

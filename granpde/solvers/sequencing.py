@@ -46,39 +46,24 @@ def interpolate_grid(y: np.ndarray, coarse: tuple[np.ndarray, ...],
 
 def refine_grid(make_pde: Callable[[tuple[int, ...]], object], shape: tuple[int, ...], *,
                 coarsest: int = 8, first: Callable[[tuple[int, ...]], SteadyResult] | None = None,
-                warm_dtau: float = WARM_DTAU, coarse_tol: float | None = None,
-                **options) -> SteadyResult:
+                warm_dtau: float = WARM_DTAU, **options) -> SteadyResult:
     """Steady state on the grid ``shape`` by grid sequencing.
 
     ``make_pde(shape)`` builds the PDE on a grid (granpde's), or a PDE and a state of it
-    (any py-pde PDE); ``first(shape)`` solves the coarsest cold (``first(shape, tol=...)`` on
-    a coarse grid with ``coarse_tol``; default
+    (any py-pde PDE); ``first(shape)`` solves the coarsest cold (default
     :func:`solve_steady` from that state or the PDE's first guess); a finer grid whose
     warm start fails is solved by ``first`` too; the warm starts begin with the pseudo
-    time step ``warm_dtau`` (in time scales). ``coarse_tol``: the residual threshold of
-    the coarser grids (default: ``tol``, as the finest); a start needs no more accuracy
-    than the interpolation to the next grid keeps, whose residual is O(1) for a
-    second-order operator. The result adds up the work of all grids; its ``levels`` are
-    the coarser solutions.
+    time step ``warm_dtau`` (in time scales). The result adds up the work of all grids;
+    its ``levels`` are the coarser solutions.
     """
     def made(s):
         pde = make_pde(s)
         return pde if isinstance(pde, tuple) else (pde, None)
 
-    grids = levels(tuple(shape), coarsest)
-    import os
-    if os.environ.get("SKIP"):
-        grids = grids[::-1][::int(os.environ["SKIP"])][::-1]
-    finest = grids[-1]
-
-    def tolerance(s):
-        return {} if coarse_tol is None or s == finest else {"tol": coarse_tol}
-
     def cold(s):
-        if first is not None:
-            return first(s, **tolerance(s))
-        return solve_steady(*made(s), **options, **tolerance(s))
+        return first(s) if first is not None else solve_steady(*made(s), **options)
 
+    grids = levels(tuple(shape), coarsest)
     stages = [cold(grids[0])]
     for s in grids[1:]:
         pde, state = made(s)
@@ -88,7 +73,7 @@ def refine_grid(make_pde: Callable[[tuple[int, ...]], object], shape: tuple[int,
             pde.inherit(stages[-1].problem.pde, stages[-1].data)
         try:
             stages.append(solve_steady(pde, state, unknowns=guess,
-                                       **{"dtau": warm_dtau, **options, **tolerance(s)}))
+                                       **{"dtau": warm_dtau, **options}))
         except SteadyStateError:
             stages.append(cold(s))
     result = combined(stages)

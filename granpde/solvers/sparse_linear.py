@@ -20,9 +20,9 @@ so most iterations cost a few triangular solves instead of a factorisation.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from scipy.linalg import solve_triangular
 from scipy.sparse import csc_matrix, csr_matrix
-from numba import njit
 from scipy.sparse.linalg import LinearOperator, gmres, spilu, splu
 
 #: from this many unknowns the automatic choice is ILU-preconditioned GMRES: above the

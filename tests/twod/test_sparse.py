@@ -12,6 +12,7 @@ from pde import CylindricalSymGrid, PDEBase, ScalarField
 from scipy.sparse import csr_matrix
 
 from granpde import models
+from granpde.analysis.cylinder import solve_cylinder
 from granpde.pdes.couette import CouettePDE
 from granpde.pdes.cylinder import CylinderPDE
 from granpde.scenes.couette import Couette, Wall
@@ -95,6 +96,68 @@ def test_bordered_sparse_solve_equals_a_dense_solve(n, seed, shift):
                                atol=1e-9 * np.abs(np.linalg.solve(full, b)).max())
 
 
+def _random_jacobian(rng, n, density=0.4):
+    """A random diagonally dominant sparse matrix: (dense array, CSR structure)."""
+    dense = rng.standard_normal((n, n)) * (rng.random((n, n)) < density)
+    dense += np.diag(n + rng.random(n))
+    structure = csr_matrix(np.where(dense != 0, 1.0, 0.0) + np.eye(n))
+    return dense, structure
+
+
+class _CountingFactors(SparseSystem):
+    """A reusing system that counts its factorisations."""
+
+    def __init__(self, indptr, indices):
+        super().__init__(indptr, indices, reuse=True)
+        self.factorisations = 0
+        factor = self.inner.factor
+
+        def counted(values):
+            self.factorisations += 1
+            factor(values)
+
+        self.inner.factor = counted
+
+
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(4, 40), seed=st.integers(0, 2**16),
+       change=st.sampled_from([1e-3, 0.1, 3.0]), rtol=st.sampled_from([1e-2, 1e-6, 1e-10]),
+       shift=st.floats(0.0, 10.0))
+def test_a_solve_with_older_factors_meets_its_relative_residual(n, seed, change, rtol, shift):
+    """With ``reuse``, a new matrix's system is solved by GMRES preconditioned with the
+    factors of the first matrix, or factored anew when that would be slow: either way the
+    true residual of the new matrix meets ``rtol`` (a factored solve: round-off)."""
+    rng = np.random.default_rng(seed)
+    dense, structure = _random_jacobian(rng, n)
+    moved = dense + change * rng.standard_normal((n, n)) * (structure.toarray() != 0)
+    ptr, idx = structure.indptr.astype(np.int64), structure.indices.astype(np.int64)
+    system = _CountingFactors(ptr, idx)
+    system.factor(np.asarray(-dense[structure.nonzero()]).ravel(), shift)
+    system.factor(np.asarray(-moved[structure.nonzero()]).ravel(), shift)
+    b = rng.standard_normal(n)
+    x = system.solve(b, rtol)
+    full = moved + shift * np.eye(n)
+    size = np.linalg.norm(full @ x - b) / np.linalg.norm(b)
+    assert size <= (1e-12 if system.factorisations == 2 else rtol * (1 + 1e-6) + 1e-13)
+
+
+def test_nearby_matrices_reuse_the_factors_and_distant_ones_are_factored():
+    rng = np.random.default_rng(7)
+    n = 60
+    dense, structure = _random_jacobian(rng, n, density=0.1)
+    ptr, idx = structure.indptr.astype(np.int64), structure.indices.astype(np.int64)
+    system = _CountingFactors(ptr, idx)
+    system.factor(np.asarray(-dense[structure.nonzero()]).ravel(), 1.0)
+    for change, factorisations in [(1e-4, 1), (1e-2, 1), (30.0, 2)]:
+        moved = dense + change * rng.standard_normal((n, n)) * (structure.toarray() != 0)
+        system.factor(np.asarray(-moved[structure.nonzero()]).ravel(), 1.0)
+        b = rng.standard_normal(n)
+        x = system.solve(b, 1e-10)
+        np.testing.assert_allclose(x, np.linalg.solve(moved + np.eye(n), b), rtol=0,
+                                   atol=1e-8 * np.abs(x).max())
+        assert system.factorisations == factorisations, change
+
+
 @pytest.mark.parametrize("confinement", [{"fill": 0.5}, {"pressure": 50.0}])
 def test_sparse_and_banded_paths_take_the_same_iterates_in_1d(confinement):
     scene = Couette(models.ktgf(), 0.05, 0.07, 1.0, 2e-3, 2500.0, cells=32,
@@ -151,3 +214,20 @@ def test_a_users_pde_on_a_cylindrical_grid():
     assert c.min() > 0
     assert np.abs(pde.evolution_rate(res.state).data).max() < 1e-8 * 30.0
     np.testing.assert_allclose(c, c[:, ::-1], rtol=1e-9)
+
+
+@pytest.mark.parametrize("scene", [kinetic_cell("ktgf", bottom=JJ),
+                                   kinetic_cell("mu_i", omega=0.5, bottom=CellWall())],
+                         ids=["ktgf", "mu_i"])
+def test_older_factors_as_preconditioner_reach_the_factored_solution(scene, monkeypatch):
+    """The large-grid path (systems solved by GMRES with the last factors, and
+    refactored when that is slow) on a small cell: the steady state of the path that
+    factors every matrix, to the residual threshold's accuracy."""
+    from granpde.solvers import sparse_ptc
+
+    factored = solve_cylinder(scene, tol=1e-11)
+    monkeypatch.setattr(sparse_ptc, "REUSE_UNKNOWNS", 0)
+    reused = solve_cylinder(scene, tol=1e-11)
+    assert reused.result.residual < 1e-11
+    np.testing.assert_allclose(reused.u_theta, factored.u_theta, rtol=1e-8,
+                               atol=1e-9 * scene.speed_scale)
