@@ -5,7 +5,8 @@ For each family (Newtonian and local mu(I) in Henann's annular cell, Newtonian w
 rough floor; the kinetic families in a 20 mm deep kinetic cell) the report gives:
 
 * the warm steady time (a cold start from the first guess in a process where
-  everything is compiled; median of ``repeats``) on N x N grids and the cost exponent
+  everything is compiled; median of ``repeats``, CPU seconds as py-pde's profiler
+  counts them) on N x N grids and the cost exponent
   k of t ~ n^k over them (n unknowns);
 * the error of the torque on the outer cylinder against the Richardson extrapolation of
   the three finest grids (its uncertainty stated);
@@ -61,11 +62,12 @@ def config(quick: bool) -> Config:
 
 
 def _median_time(s, repeats):
+    """Median CPU seconds of ``repeats`` solves (py-pde's profiler counts CPU time too)."""
     times, sol = [], None
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         sol = solve_cylinder(s)
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return float(np.median(times)), sol
 
 
@@ -75,7 +77,7 @@ def _pypde_run(s, tol: float, cap: float) -> dict:
     from pde.trackers.interrupts import GeometricInterrupts
     from scipy.sparse import csr_matrix, kron
 
-    from .steppers import T_MAX, _cap_tracker
+    from .steppers import T_MAX, HardCap, _cap_tracker, backstop
 
     pde = CylinderPDE(s)
     nf = len(pde.fields)
@@ -100,9 +102,12 @@ def _pypde_run(s, tol: float, cap: float) -> dict:
                 _cap_tracker(cap, GeometricInterrupts(0.1 * ts, 1.25))]
     start = time.perf_counter()
     try:
-        final, info = pde.solve(state, t_range=T_MAX * ts, dt=1e-6 * ts, solver="scipy",
-                                method="BDF", jac_sparsity=sparsity, tracker=trackers,
-                                ret_info=True)
+        with backstop():
+            final, info = pde.solve(state, t_range=T_MAX * ts, dt=1e-6 * ts, solver="scipy",
+                                    method="BDF", jac_sparsity=sparsity, tracker=trackers,
+                                    ret_info=True)
+    except HardCap:
+        return {"steady": False, "reason": f"overran the cap of {cap:g} s between two checks"}
     except Exception as err:  # a failed run is a result
         return {"steady": False, "reason": f"{type(err).__name__}: {err}"}
     wall = time.perf_counter() - start

@@ -22,6 +22,7 @@ set to the block-tridiagonal pattern.
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
 import time
@@ -115,6 +116,21 @@ def _disarm() -> None:
         signal.setitimer(signal.ITIMER_REAL, 0.0)
 
 
+@contextlib.contextmanager
+def backstop():
+    """The SIGALRM handler of :func:`_cap_tracker`'s backstop for the block (it raises
+    :class:`HardCap`), and the alarm disarmed and the handler restored after it (without
+    them a run's armed alarm kills the process after it ends)."""
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGALRM, _alarm) if main else None
+    try:
+        yield
+    finally:
+        if main:
+            _disarm()
+            signal.signal(signal.SIGALRM, previous)
+
+
 def scaled_rates(pde: CouettePDE):
     """``f(data, t)``: the rates times W/V over the field magnitudes (steady-solver residual)."""
     s = pde.scene
@@ -170,13 +186,12 @@ def run_to_steady(scene: Couette, solver: str, *, tol: float = 1e-8, cap: float 
         kwargs = {"method": "BDF"}
         if solver == "scipy-bdf-sparse":
             kwargs["jac_sparsity"] = _sparsity(scene.cells)
-    main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGALRM, _alarm) if main else None
     start = time.perf_counter()
     final, info, reason, t_final = state, {}, "", float("nan")
     try:
-        final, info = pde.solve(state, t_range=T_MAX * ts, dt=dt or 1e-6 * ts, solver=name,
-                                tracker=trackers, ret_info=True, **kwargs)
+        with backstop():
+            final, info = pde.solve(state, t_range=T_MAX * ts, dt=dt or 1e-6 * ts,
+                                    solver=name, tracker=trackers, ret_info=True, **kwargs)
         reason = str(info.get("controller", {}).get("stop_reason", ""))
     except HardCap:
         cap_tracker = trackers[1]
@@ -186,10 +201,6 @@ def run_to_steady(scene: Couette, solver: str, *, tol: float = 1e-8, cap: float 
     except Exception as err:  # any stepper failure is a result here
         reason = f"{type(err).__name__}: {err}"
         final = None
-    finally:
-        if main:
-            _disarm()
-            signal.signal(signal.SIGALRM, previous)
     seconds = time.perf_counter() - start
     ctrl = info.get("controller", {}) if info else {"t_final": t_final}
     prof = ctrl.get("profiler", {})
