@@ -230,9 +230,11 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
         return _cold(scene.with_(cells_r=shape[0], cells_z=shape[1]), solver_options)
 
     # warm starts go straight to Newton (kinetic: its factors reused as chords, measured 3x
-    # faster on 64 x 64 than a ramp from WARM_DTAU; mu(I): primal-dual Newton steps)
-    result = refine_grid(make, scene.shape, coarsest=coarsest, first=cold,
-                         warm_dtau=NEWTON_DTAU, **solver_options)
+    # faster on 64 x 64 than a ramp from WARM_DTAU; mu(I): primal-dual Newton steps); the
+    # nonlocal cell ramps up from WARM_DTAU (measured on 128 x 64: 1.5x fewer Jacobians)
+    warm = WARM_DTAU if scene.model.family == "nonlocal" else NEWTON_DTAU
+    result = refine_grid(make, scene.shape, coarsest=coarsest, first=cold, warm_dtau=warm,
+                         **solver_options)
     return CylinderSolution(scene, pde, result)
 
 
