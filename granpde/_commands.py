@@ -22,16 +22,23 @@ from .schema import limits
 
 EXIT_TEXT = """\
 exit status: 0 solved (and the result checked), 1 output pipe closed (| head), 2 bad input
-(one line on stderr), 3 solver failure or a result that fails its own checks (one line
-with the diagnostics), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM). Output paths
-are checked before any work; files are written atomically, so an interrupted run leaves
-no partial or temporary file."""
+(one line on stderr), 3 solver failure or a result that fails its own checks (one line:
+"granpde: solver failed: CLASS: evidence", CLASS one of no_steady_state, outside_validity,
+round_off_floor, failed_check, not_converged), 130 interrupted (Ctrl-C), 143 terminated
+(SIGTERM). Output paths are checked before any work; files are written atomically, so an
+interrupted run leaves no partial or temporary file."""
 #: print the estimated cost of a solve above this many seconds
 NOTICE_SECONDS = 10.0
 
 
 class SolverFailure(RuntimeError):
-    """Raised by solvers that cannot converge; carries diagnostics in its message."""
+    """Raised by solvers that cannot converge; carries diagnostics in its message and the
+    class of the failure in ``reason`` (a :data:`granpde.solvers.steady.REASONS` key, or
+    ``failed_check`` for a result that fails its own checks), which leads the message."""
+
+    def __init__(self, message: str, reason: str = "not_converged"):
+        super().__init__(f"{reason}: {message}")
+        self.reason = reason
 
 
 @dataclass
@@ -89,22 +96,29 @@ def _preflight(scene, order: int) -> list[str]:
     return []
 
 
-def _solve_couette(scene, options: dict, args) -> Report:
+def solve_checked(scene, options: dict):
+    """A Couette scene solved and its result checked, as ``granpde solve`` reports it: the
+    solution, or :class:`SolverFailure` with the class of the failure."""
     from .analysis.couette import solve_couette
     from .analysis.verify import verify_couette
     from .solvers.mu_i_couette import MuICouetteError
     from .solvers.steady import TOL, SteadyStateError
 
-    notes = _preflight(scene, options.get("order", 2))
-    for line in notes:  # before the solve, which it is about
-        print(line, flush=True)
     try:
         sol = solve_couette(scene, **options)
     except (SteadyStateError, MuICouetteError) as err:
-        raise SolverFailure(str(err)) from None
+        raise SolverFailure(str(err), err.reason) from None
     check = verify_couette(sol, tol=options.get("tol", TOL))
     if not check.passed:
-        raise SolverFailure(check.summary())
+        raise SolverFailure(check.summary(), _check_reason(check, sol))
+    return sol
+
+
+def _solve_couette(scene, options: dict, args) -> Report:
+    notes = _preflight(scene, options.get("order", 2))
+    for line in notes:  # before the solve, which it is about
+        print(line, flush=True)
+    sol = solve_checked(scene, options)
     out = sol.to_dict()
     speeds = f"inner wall {scene.wall_speed:g} m/s"
     if scene.outer_speed:
@@ -125,6 +139,15 @@ def _solve_couette(scene, options: dict, args) -> Report:
     lines = [f"Couette cell, {scene.model.family} model, {scene.cells} cells, {speeds}, "
              f"gap {scene.gap_in_diameters():.1f} d", *_table(rows, 24)]
     return Report(lines, out, sol.plot() if args.plot else None)
+
+
+def _check_reason(check, sol) -> str:
+    """The class of a result that fails its checks: round_off_floor where the solver
+    accepted it at its round-off floor and only its residual or torque fail there (the
+    floor's level is in the summary), else failed_check."""
+    stalled = getattr(getattr(sol, "result", None), "stalled", False)
+    at_floor = {c.name for c in check.failures} <= {"residual", "torque"}
+    return "round_off_floor" if stalled and at_floor else "failed_check"
 
 
 #: scene kind -> solver (every kind of granpde.schema.KINDS has one)

@@ -16,6 +16,7 @@ from ..scenes.couette import Couette
 from ..solvers.continuation import NEWTON_DTAU, WARM_DTAU, combined, homotopy, interpolate, refine
 from ..solvers.mu_i_couette import MuIProfile, solve_mu_i_couette
 from ..solvers.steady import ORDERS, TOL, SteadyResult, SteadyStateError, solve_steady
+from .rescue import rescue
 from .richardson import richardson
 
 #: coarsest grid of the grid sequencing of cold solves
@@ -63,11 +64,20 @@ class CouetteSolution:
         return self.result.data[2]
 
     @cached_property
+    def kernel_data(self) -> np.ndarray:
+        """The state as the kernels take it: u, T, nu and the packing gap nu_max - nu to
+        full precision (from the solver's unknowns; a jammed cell's nu rounds to nu_max)."""
+        res = self.result
+        if res.unknowns is None or res.problem is None:
+            return np.ascontiguousarray(res.data)
+        gaps = res.problem.transforms.complements(res.unknowns)
+        return np.ascontiguousarray(np.concatenate([res.data, gaps]))
+
+    @cached_property
     def _fluxes(self):
         faces = np.empty((len(FACE_ROWS), self.scene.cells + 1))
         walls = np.empty(8)
-        pressure = self.pde.fluxes(np.ascontiguousarray(self.result.data), faces, walls,
-                                   self.order)
+        pressure = self.pde.fluxes(self.kernel_data, faces, walls, self.order)
         return dict(zip(FACE_ROWS, faces, strict=True)), walls, pressure
 
     @property
@@ -280,6 +290,12 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     a poor guess), on the coarsest grid. The mu(I) cell has an exact solution
     (:mod:`granpde.solvers.mu_i_couette`).
 
+    When that fails, the attempts of :mod:`granpde.analysis.rescue` follow (local pseudo
+    time steps, the dense-limit band first guess); when they fail too, the
+    :class:`~granpde.solvers.steady.SteadyStateError` raised says why
+    (:attr:`~granpde.solvers.steady.SteadyStateError.reason`, evidence from
+    :mod:`granpde.analysis.diagnosis`).
+
     ``order`` 4 or 6 solves the discretisation of that order
     (:mod:`granpde.pdes.couette_high_order`) by Newton from the second-order
     solution of the grid sequence one level coarser (or of the scene's grid);
@@ -302,15 +318,19 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     def make(cells):
         return pde if cells == scene.cells else CouettePDE(scene.with_(cells=cells))
 
-    def cold(cells):
+    def cold(cells, **options):
+        options = options or solver_options
         if scene.model.has_friction:
-            return _friction_homotopy(scene.with_(cells=cells), **solver_options)
-        return solve_steady(make(cells), **solver_options)
+            return _friction_homotopy(scene.with_(cells=cells), **options)
+        return solve_steady(make(cells), **options)
 
-    if coarsest is None:
-        result = cold(scene.cells)
-    else:
-        result = refine(make, scene.cells, coarsest=coarsest, first=cold, **solver_options)
+    try:
+        if coarsest is None:
+            result = cold(scene.cells)
+        else:
+            result = refine(make, scene.cells, coarsest=coarsest, first=cold, **solver_options)
+    except SteadyStateError as err:
+        result = rescue(scene, err, cold, coarsest, solver_options)
     return CouetteSolution(scene, pde, result)
 
 

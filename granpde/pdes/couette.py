@@ -25,6 +25,8 @@ from .couette_kernel import FACE_ROWS, Kernel, geometry
 from .spec import FieldSpec, SteadySpec
 
 FIELDS = ("u_theta", "temperature", "nu")
+#: the band guess's temperature falls at most this many decades across the gap
+BAND_DECADES = 250.0
 
 
 class CouettePDE(GranularPDEBase):
@@ -79,8 +81,9 @@ class CouettePDE(GranularPDEBase):
         """The first guess :meth:`initial_data` as a state."""
         return self.state_from_arrays(*self.initial_data(guess))
 
-    def initial_data(self, guess: str = "uniform") -> np.ndarray:
-        """A first guess for the steady solver.
+    def initial_data(self, guess: str = "uniform", *, gaps: bool = False) -> np.ndarray:
+        """A first guess for the steady solver (``gaps``: with a fourth row, the packing
+        gap nu_max - nu to full precision).
 
         ``"uniform"``: Newtonian velocity profile with the homogeneous-shear
         temperature and fraction. ``"band"``: the dense-limit shear band of
@@ -96,21 +99,26 @@ class CouettePDE(GranularPDEBase):
         b = (om_i - om_o) * r_i**2 * r_o**2 / (r_o**2 - r_i**2)
         u = a * self.r + b / self.r
         rate = s.speed_scale / s.gap
-        nu = s.fill if s.fill is not None else self._fraction_at_pressure(s.pressure, rate)
-        temp = self._shear_temperature(nu, rate)
-        if guess == "uniform" or s.model.restitution >= 1.0:
-            return np.array([u, np.full_like(u, temp), np.full_like(u, nu)])
-        if guess != "band":
+        if s.fill is not None:
+            nu, gap = s.fill, s.model.nu_max - s.fill
+        else:
+            nu, gap = self._fraction_at_pressure(s.pressure, rate)
+        if guess not in ("uniform", "band"):
             msg = f"unknown initial guess {guess!r}; known: uniform, band"
             raise ValueError(msg)
-        return self._band_data(nu)
+        if guess == "band" and s.model.restitution < 1.0:
+            out = self._band_data(nu, gap)
+        else:
+            temp = self._shear_temperature(nu, rate, gap=gap)
+            out = np.array([u, np.full_like(u, temp), np.full_like(u, nu), np.full_like(u, gap)])
+        return out if gaps else out[:3]
 
     def band_length(self, nu: float) -> float:
         """Dense-limit decay length of sqrt(T), d sqrt(2 F_kappa/F_gamma) [m]."""
         c = self.scene.model.coefficients(min(nu, 0.999 * self.scene.model.nu_max))
         return float(self.scene.diameter * np.sqrt(2.0 * c["F_kappa"] / c["F_gamma"]))
 
-    def _band_data(self, nu_mean: float) -> np.ndarray:
+    def _band_data(self, nu_mean: float, gap_mean: float) -> np.ndarray:
         s = self.scene
         y = self.r - s.r_inner
         ell = self.band_length(nu_mean)
@@ -118,39 +126,52 @@ class CouettePDE(GranularPDEBase):
         shape = np.exp(-y / ell_u)
         end = np.exp(-s.gap / ell_u)
         u = s.outer_speed + (s.wall_speed - s.outer_speed) * (shape - end) / (1.0 - end)
-        temp = self._shear_temperature(nu_mean, s.speed_scale / ell_u) * np.exp(-2.0 * y / ell)
+        decay = np.exp(np.maximum(-2.0 * y / ell, -BAND_DECADES * np.log(10.0)))
+        temp = self._shear_temperature(nu_mean, s.speed_scale / ell_u, gap=gap_mean) * decay
         if s.pressure is not None:
-            nu = self._fraction_profile(temp, s.pressure)
+            nu, gap = self._fraction_profile(temp, s.pressure)
         else:
             w = self.r / self.r.sum()
             lo, hi = 1e-12, 1e12
             for _ in range(200):  # bisection on the (log) pressure level for the fill
                 mid = np.sqrt(lo * hi)
-                nu = self._fraction_profile(temp, mid)
+                nu, gap = self._fraction_profile(temp, mid)
                 lo, hi = (mid, hi) if w @ nu < s.fill else (lo, mid)
                 if hi / lo < 1.0 + 1e-10:
                     break
-        return np.array([u, temp, nu])
+        return np.array([u, temp, nu, gap])
 
-    def _fraction_profile(self, temp: np.ndarray, pressure: float) -> np.ndarray:
-        """nu(r) with p(nu, T(r)) = pressure (:func:`granpde.core.fraction_at_pressure`)."""
-        out = np.empty_like(temp)
-        _fractions(*self.scene.model.runtime, self.scene.density, temp, pressure, out)
-        return out
+    def _fraction_profile(self, temp: np.ndarray, pressure: float) -> tuple:
+        """nu(r) and nu_max - nu(r) with p(nu, T(r)) = pressure
+        (:func:`granpde.core.fraction_at_pressure`)."""
+        out, gap = np.empty_like(temp), np.empty_like(temp)
+        _fractions(*self.scene.model.runtime, self.scene.density, temp, pressure, out, gap)
+        return out, gap
 
-    def _shear_temperature(self, nu, rate: float, c=None):
-        """Homogeneous-shear temperature at fraction(s) ``nu`` (``c``: their coefficients)."""
+    def _shear_temperature(self, nu, rate: float, c=None, gap=None):
+        """Homogeneous-shear temperature at fraction(s) ``nu`` (``c``: their coefficients;
+        ``gap``: the packing gap of a scalar ``nu``, to full precision)."""
         s = self.scene
+        if gap is not None:
+            c = dict(zip(("g0", "F_p", "F_mu", "F_kappa", "F_gamma", "p_f"),
+                         core.local(*s.model.runtime, nu, gap), strict=True))
         c = s.model.coefficients(nu) if c is None else c
-        t_fixed = [w.value for w in (s.inner, s.outer) if w.temperature == "fixed"]
-        fallback = t_fixed[0] if t_fixed else (s.diameter * rate) ** 2
+        fallback = self._fallback_temperature(rate)
         gamma = np.asarray(c["F_gamma"])
         ratio = np.asarray(c["F_mu"]) / np.where(gamma > 0, gamma, 1.0)
         temp = np.where(gamma > 0, (s.diameter * rate) ** 2 * ratio, fallback)
         return float(temp) if temp.ndim == 0 else temp
 
-    def _fraction_at_pressure(self, pressure: float, rate: float) -> float:
-        """Fraction of homogeneous shear at ``pressure`` on the dense branch."""
+    def _fallback_temperature(self, rate: float) -> float:
+        """The temperature of a guess without dissipation: a fixed wall's, else (d rate)^2."""
+        s = self.scene
+        t_fixed = [w.value for w in (s.inner, s.outer) if w.temperature == "fixed"]
+        return t_fixed[0] if t_fixed else (s.diameter * rate) ** 2
+
+    def _fraction_at_pressure(self, pressure: float, rate: float) -> tuple[float, float]:
+        """Fraction and packing gap of homogeneous shear at ``pressure`` on the dense
+        branch (closer to packing than the grid below resolves: by bisection in
+        logit(nu / nu_max), the gap to full precision)."""
         s = self.scene
 
         def excess(nu):
@@ -158,12 +179,17 @@ class CouettePDE(GranularPDEBase):
             return (s.density * self._shear_temperature(nu, rate, c) * c["F_p"] + c["p_f"]
                     - pressure)
 
-        grid = np.linspace(0.01, s.model.nu_max * (1.0 - 1e-6), 400)
+        nu_max = s.model.nu_max
+        grid = np.linspace(0.01, nu_max * (1.0 - 1e-6), 400)
         ex = excess(grid)
         up = np.nonzero((ex[:-1] < 0) & (ex[1:] >= 0))[0]
-        if up.size:
-            return brentq(excess, grid[up[-1]], grid[up[-1] + 1], xtol=1e-12)
-        return float(grid[-1] if ex[-1] < 0 else grid[np.argmin(ex)])
+        if ex[-1] < 0:
+            z = core.logit(grid[-1], nu_max - grid[-1])
+            return _dense_fraction(*s.model.runtime, s.density, (s.diameter * rate) ** 2,
+                                   self._fallback_temperature(rate), pressure, z)
+        nu = (brentq(excess, grid[up[-1]], grid[up[-1] + 1], xtol=1e-12) if up.size else
+              float(grid[np.argmin(ex)]))
+        return nu, nu_max - nu
 
     def improve_guess(self, data: np.ndarray) -> np.ndarray | None:
         """A first guess for the steady solver with u made steady for its T and nu (the
@@ -172,7 +198,12 @@ class CouettePDE(GranularPDEBase):
         the others (nothing to improve)."""
         if not self.scene.model.has_friction:
             return None
-        out = np.array(data[:3], dtype=float)
+        return self.project_momentum(data)
+
+    def project_momentum(self, data: np.ndarray) -> np.ndarray:
+        """A copy of ``data`` (u, T, nu and optionally the packing gaps) with u steady for
+        its T and nu (:func:`.couette_kernel.project_momentum`), for any model."""
+        out = np.array(data, dtype=float)
         self.kernel.project_momentum(out)
         return out
 
@@ -293,6 +324,26 @@ class CouettePDE(GranularPDEBase):
 
 
 @njit(cache=True)
-def _fractions(model, fns, rho, temp, pressure, out):
+def _dense_fraction(model, fns, rho, d_rate_sq, t_fallback, pressure, z_low):
+    """``(nu, nu_max - nu)`` of homogeneous shear at ``pressure`` above logit ``z_low``,
+    by bisection in logit(nu / nu_max) (the pressure grows towards packing there)."""
+    nu_max = model[1]
+    lo, hi = z_low, 40.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        nu, gap = core.logistic(mid, nu_max)
+        c = core.local(model, fns, nu, gap)
+        temp = d_rate_sq * c[2] / c[4] if c[4] > 0.0 else t_fallback
+        if rho * temp * c[1] + c[5] > pressure:
+            hi = mid
+        else:
+            lo = mid
+        if hi - lo < 1e-13 * max(1.0, abs(mid)):
+            break
+    return core.logistic(0.5 * (lo + hi), nu_max)
+
+
+@njit(cache=True)
+def _fractions(model, fns, rho, temp, pressure, out, gap):
     for i in range(temp.size):
-        out[i] = core.fraction_at_pressure(model, fns, rho, temp[i], pressure)[0]
+        out[i], gap[i] = core.fraction_at_pressure(model, fns, rho, temp[i], pressure)

@@ -79,7 +79,8 @@ class SteadySpec:
             the finite-difference entries (for terms too steep for finite
             differences, such as regularised friction).
         complements: the rate kernel accepts, after the fields, one extra data
-            row per ``logit`` field holding ``upper - x`` to full precision.
+            row per ``logit`` field holding ``upper - x`` to full precision (and the
+            PDE's ``initial_data(gaps=True)`` returns them too).
         central: central-difference Jacobians (twice the evaluations, exact for
             quadratic terms: steep terms such as regularised friction make forward
             differences too coarse); default on grids finer than 1024 cells.

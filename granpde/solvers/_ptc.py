@@ -27,6 +27,38 @@ CENTRAL_CELLS = 1024  # finer grids get central-difference Jacobians by default
 #: rate of the Couette cells (~1e-2): steps are Newton steps, a chord step keeps its factors
 NEWTON_DTAU = 1e8
 MAX_DTAU = 1e14
+#: a stalled state is also accepted where its residual is at most this many times its
+#: round-off floor (:func:`round_off_floor`) and the plain Newton correction is below
+#: STEP_TOL: the rates there are round-off, however large the time scale makes them
+FLOOR_FACTOR = 10.0
+_EPS = np.finfo(np.float64).eps
+
+
+@njit(cache=True)
+def round_off_floor(jac, bw, y, order, kinds, upper, dxdy):
+    """The residual's round-off floor at ``y``: the largest change of a scaled rate that
+    a change of every unknown by one rounding error (eps max(|y|, 1)) makes, from the
+    banded Jacobian (interleaved rows); scaled as the convergence norm (a logit row by
+    dx/dy / upper)."""
+    nf, nc = y.shape
+    n = nf * nc
+    worst = 0.0
+    for i in range(n):
+        total = 0.0
+        for j in range(max(0, i - bw), min(n, i + bw + 1)):
+            total += abs(jac[bw + i - j, j]) * max(abs(y[order[j % nf], j // nf]), 1.0)
+        f, cell = order[i % nf], i // nf
+        ratio = dxdy[f, cell] / upper[f] if kinds[f] == 2 else 1.0
+        worst = max(worst, _EPS * total * ratio)
+    return worst
+
+
+@njit(cache=True)
+def _at_floor(newton_step, norm, floor_tol, floor):
+    """Whether a state whose residual stopped falling is a fixed point to round-off: a
+    plain Newton correction below STEP_TOL, and a residual below ``floor_tol`` or within
+    FLOOR_FACTOR of its round-off ``floor``."""
+    return newton_step < STEP_TOL and (norm < floor_tol or norm <= FLOOR_FACTOR * floor)
 
 
 @njit(cache=True)
@@ -47,13 +79,22 @@ def _deinterleave(v, order, out):
 
 @njit(cache=True)
 def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, tscale,
-        cfield, weights, target, stencil, reach, order, complements, exact_field, central, tol,
-        floor_tol, max_iter, dtau, max_step, history):
+        cfield, weights, target, stencil, reach, order, complements, exact_field, central,
+        local, tol, floor_tol, max_iter, dtau, max_step, history):
     """Steady state of R(y) = 0 from ``y`` (updated in place), for the rate and exact-block
     functions at these addresses (``central``: central-difference Jacobians).
 
-    Returns ``(status, iterations, jacobians, residual norm)``; ``history``
-    receives the norm at the start and after each step.
+    ``local``: local pseudo time steps, ``(y - y_old) D / dtau = R(y)`` with ``D`` the
+    magnitude of the Jacobian's diagonal where it exceeds 1 (taken at the first
+    factorisation of each step): an unknown whose own rate is faster than the time scale
+    steps by ``dtau`` of its own relaxation time, so one stiff cell (a jammed or a cold
+    one) does not hold the pseudo time step of all the others down.
+
+    Returns ``(status, iterations, jacobians, residual norm, round-off floor)`` (the
+    floor of the last stall test, NaN without one); ``history`` receives the norm at the
+    start and after each step. A state whose residual stopped falling is accepted
+    (STALLED) where the plain Newton correction is below STEP_TOL and the residual is
+    below ``floor_tol`` or within FLOOR_FACTOR of its round-off floor.
     """
     rates, block = rates_at(rates_address), block_at(block_address)
     nf, nc = y.shape
@@ -75,6 +116,8 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     rate = np.empty((nf, nc))
     y0 = y.copy()
     r0 = np.empty((nf, nc))
+    dscale = np.ones(n)  # D of the local pseudo time step (interleaved), ones if not local
+    dfield = np.ones((nf, nc))  # ... by field and cell
 
     def evaluate(v):
         residual(rates, a, b, c, w, fns, v, kinds, scale, upper, tscale, cfield, weights, target,
@@ -89,19 +132,21 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
             constraint_row(v, kinds, scale, upper, cfield, weights, target, nf, row)
 
     def newton_size():
-        """Largest entry of the plain Newton correction at y (inf if singular)."""
+        """Largest entry of the plain Newton correction at y (inf if singular), and the
+        round-off floor there."""
         jacobian(y)
+        floor = round_off_floor(jac, bw, y, order, kinds, upper, dxdy)
         for i in range(2 * bw + 1):
             for j in range(n):
                 mat[i, j] = -jac[i, j]
         denom = banded.factor(mat, bw, row, bordered, lu, piv, z)
         if denom == 0.0:
-            return np.inf
+            return np.inf, floor
         _interleave(res, order, rhs)
         if bordered:
             rhs[n - 1] = -res[cfield, nc - 1]
         banded.solve(lu, bw, piv, row, bordered, z, denom, rhs)
-        return np.max(np.abs(rhs))
+        return np.max(np.abs(rhs)), floor
 
     norm = evaluate(y)
     history[0] = norm
@@ -110,19 +155,21 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     jac_at_start = True  # the Jacobian was taken at the start of this step
     chord = False  # the last step went fast: start the next with its Jacobian
     best, stall = norm, 0
+    floor = np.nan
     lu_jacobians, lu_dtau, lu_denom = 0, 0.0, 1.0  # what the factors in lu are of
     for iteration in range(1, max_iter + 1):
         stalled = False
-        if stall >= STALL and norm < floor_tol:
+        if stall >= STALL:
             jacobians += 1
             jac_at_start = True
-            stalled = newton_size() < STEP_TOL
+            size, floor = newton_size()
+            stalled = _at_floor(size, norm, floor_tol, floor)
             lu_jacobians = 0
-        if not stalled and stall >= STALL:
-            stall = 0
+            if not stalled:
+                stall = 0
         if norm < tol or stalled:
             return (STALLED if stalled and norm >= tol else CONVERGED), iteration - 1, \
-                jacobians, norm
+                jacobians, norm, floor
         y0[:] = y
         r0[:] = res
         while True:
@@ -144,11 +191,15 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
                         jacobians += 1
                         exact, jac_at_start = True, inner == 1
                 if factored and not have_lu:
+                    if local and inner == 1:
+                        for j in range(n):
+                            dscale[j] = max(1.0, abs(jac[bw, j]))
+                        _deinterleave(dscale, order, dfield)
                     for i in range(2 * bw + 1):
                         for j in range(n):
                             mat[i, j] = -jac[i, j]
                     for j in range(n):
-                        mat[bw, j] += 1.0 / dtau
+                        mat[bw, j] += dscale[j] / dtau
                     denom = banded.factor(mat, bw, row, bordered, lu, piv, z)
                     lu_jacobians, lu_dtau, lu_denom = jacobians, dtau, denom
                     if denom == 0.0 and exact:
@@ -158,7 +209,7 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
                         continue  # a stale Jacobian was singular: take a new one
                 for f in range(nf):
                     for i in range(nc):
-                        step[f, i] = res[f, i] - (y[f, i] - y0[f, i]) / dtau
+                        step[f, i] = res[f, i] - dfield[f, i] * (y[f, i] - y0[f, i]) / dtau
                 _interleave(step, order, rhs)
                 if bordered:
                     rhs[n - 1] = -res[cfield, nc - 1]
@@ -189,12 +240,12 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
             if dtau < 1e-12:
                 y[:] = y0
                 norm = evaluate(y)
-                if norm < floor_tol:
-                    jacobians += 1
-                    lu_jacobians = 0
-                    if newton_size() < STEP_TOL:
-                        return STALLED, iteration - 1, jacobians, norm
-                return COLLAPSED, iteration - 1, jacobians, norm
+                jacobians += 1
+                lu_jacobians = 0
+                size, floor = newton_size()
+                stalled = _at_floor(size, norm, floor_tol, floor)
+                return (STALLED if stalled else COLLAPSED), iteration - 1, jacobians, norm, \
+                    floor
         jac_at_start = False
         last_norm = norm
         norm = np.max(np.abs(scaled))
@@ -209,4 +260,4 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
         history[iteration] = norm
         work = inner - 2 if stale else inner  # a chord start costs about two passes
         dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), MAX_DTAU)
-    return MAX_ITER, max_iter, jacobians, norm
+    return MAX_ITER, max_iter, jacobians, norm, floor

@@ -144,6 +144,7 @@ def combined(stages: list[SteadyResult]) -> SteadyResult:
         stalled=final.stalled,
         unknowns=final.unknowns,
         problem=final.problem,
+        floor=final.floor,
     )
 
 

@@ -42,7 +42,12 @@ ROOT_RTOL = 1e-14
 
 
 class MuICouetteError(ValueError):
-    """The mu(I) cell has no steady state for these parameters."""
+    """The mu(I) cell has no steady state for these parameters; ``reason`` classifies the
+    failure as :attr:`granpde.solvers.steady.SteadyStateError.reason` does."""
+
+    def __init__(self, message: str, reason: str = "no_steady_state"):
+        super().__init__(message)
+        self.reason = reason
 
 
 @dataclass(frozen=True)
@@ -199,8 +204,9 @@ def _pressure_for_fill(cell: _Cell) -> float:
         raise MuICouetteError(msg)
     if excess(lo) > 0.0:
         msg = (f"no mu(I) steady state at fill {s.fill:g}: the lowest pressure that turns "
-               f"the walls, {math.exp(lo):.3g} Pa, packs the cell more densely")
-        raise MuICouetteError(msg)
+               f"the walls, {math.exp(lo):.3g} Pa, packs the cell more densely (mu(I) "
+               "describes dense flows; this fill is looser than its loosest state here)")
+        raise MuICouetteError(msg, "outside_validity")
     return math.exp(brentq(excess, lo, hi, xtol=1e-14, rtol=ROOT_RTOL))
 
 
@@ -216,13 +222,13 @@ def solve_mu_i_couette(scene: Couette) -> MuIProfile:
     m, inertial, nu = cell.fractions(p)
     if np.any(nu <= 0.0):
         msg = "the dilatancy law gives nu <= 0 near the wall: the flow is too fast for mu(I)"
-        raise MuICouetteError(msg)
+        raise MuICouetteError(msg, "outside_validity")
     if scene.fill is not None:
         mean = float(cell.r @ nu / cell.r.sum())
         if abs(mean - scene.fill) > 1e-9 * scene.fill:
             msg = (f"the mu(I) solution holds a mean fill of {mean:.6g}, not the requested "
                    f"{scene.fill:g}")
-            raise MuICouetteError(msg)
+            raise MuICouetteError(msg, "not_converged")
     scale = math.sqrt(p / scene.density) / scene.diameter
     sign = 1.0 if cell.turn > 0 else -1.0
     omega = scene.outer_speed / scene.r_outer + sign * scale * cell.rotation(m, cell.r)

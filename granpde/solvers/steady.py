@@ -27,14 +27,43 @@ from ..pdes.spec import SteadySpec
 from . import _compiled, _ptc
 from .transforms import Transforms
 
+#: the classes of :attr:`SteadyStateError.reason`
+REASONS = {
+    "no_steady_state": "no steady state exists for these parameters (the evidence is in "
+                       "the message)",
+    "round_off_floor": "the discrete equations cannot be solved below their round-off "
+                       "floor (its level is in the message)",
+    "outside_validity": "the state leaves the model's range of validity (which quantity, "
+                        "where)",
+    "not_converged": "the solver stopped without finding a steady state or evidence "
+                     "against one",
+}
+
 
 class SteadyStateError(RuntimeError):
-    """The steady solver did not converge; the message carries diagnostics."""
+    """The steady solver did not converge; the message carries diagnostics.
 
-    def __init__(self, message: str, history: list[float], worst: tuple[str, int] | None):
+    Attributes:
+        history: the residual norm at the start and after each step.
+        worst: field and cell of the largest residual where it stopped (None if not
+            finite).
+        reason: the class of the failure, a key of :data:`REASONS`.
+        unknowns: the solver's transformed unknowns where it stopped (None if unknown).
+        floor: the residual's round-off floor where it was measured (NaN otherwise).
+    """
+
+    def __init__(self, message: str, history: list[float], worst: tuple[str, int] | None,
+                 *, reason: str = "not_converged", unknowns: np.ndarray | None = None,
+                 floor: float = float("nan")):
+        if reason not in REASONS:
+            msg = f"reason must be one of {', '.join(REASONS)}, got {reason!r}"
+            raise ValueError(msg)
         super().__init__(message)
         self.history = history
         self.worst = worst
+        self.reason = reason
+        self.unknowns = unknowns
+        self.floor = floor
 
 
 @dataclass
@@ -57,6 +86,8 @@ class SteadyResult:
     problem: SteadyProblem | None = field(default=None, repr=False, compare=False)
     #: the solutions on the coarser grids of a grid sequence, coarsest first
     levels: list[SteadyResult] = field(default_factory=list, repr=False, compare=False)
+    #: the residual's round-off floor where the solver tested for one (NaN otherwise)
+    floor: float = float("nan")
 
     @property
     def state(self):
@@ -207,21 +238,23 @@ class SteadyProblem:
                                      self.complements, self.exact_field, central, ab)
         return ab
 
-    def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step):
+    def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step,
+              local: bool = False):
         """Run the compiled loop from ``y`` (updated in place): ``(status, iterations,
-        jacobians, residual, history, seconds)``; the seconds are the loop's own (not the
-        loading of its machine code, once per process, from numba's disk cache)."""
+        jacobians, residual, round-off floor, history, seconds)``; the seconds are the
+        loop's own (not the loading of its machine code, once per process, from numba's
+        disk cache)."""
         history = np.full(max_iter + 1, np.nan)
         args = (self.rates.address, self.block.address, *self.args, self.fns, y,
                 *self._common(),
                 self.spec.stencil, self.reach, self.order_array, self.complements,
-                self.exact_field, self.central, tol, floor_tol, max_iter, dtau, max_step,
-                history)
+                self.exact_field, self.central, bool(local), tol, floor_tol, max_iter, dtau,
+                max_step, history)
         load(_ptc.ptc, args)
         start = time.perf_counter()
-        status, iterations, jacobians, norm = _ptc.ptc(*args)
+        status, iterations, jacobians, norm, floor = _ptc.ptc(*args)
         seconds = time.perf_counter() - start
-        return (status, iterations, jacobians, norm,
+        return (status, iterations, jacobians, norm, floor,
                 [float(v) for v in history[:iterations + 1]], seconds)
 
     def worst(self) -> tuple[str, int]:
@@ -250,6 +283,7 @@ def solve_steady(
     unknowns: np.ndarray | None = None,
     order: int = 2,
     improve: bool | None = None,
+    local_dtau: bool = False,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -277,24 +311,31 @@ def solve_steady(
             (it returns better data, e.g. some fields made exact for the others, or
             None); default: for its own first guess and for ``unknowns`` (a transfer
             between grids), not for a ``state`` (a warm start is close already).
+        local_dtau: local pseudo time steps, each unknown's scaled by its own relaxation
+            rate where that is faster than the time scale (see :func:`._ptc.ptc`): for
+            states with jammed or cold zones, whose rates are many decades faster than
+            the rest's; off by default (on ordinary cells it costs a few more steps).
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
             and the field and cell of the largest residual).
     """
-    first = None  # a granpde PDE's first guess as arrays: no state object on the way
-    if unknowns is None and state is None and hasattr(pde, "initial_data"):
-        first = np.asarray(pde.initial_data(), dtype=float)
-    elif state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
+    first = unknowns is None and state is None and hasattr(pde, "initial_data")
+    if not first and state is None and (unknowns is None or
+                                        not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec, order)
     if improve is None:  # a first guess or a transfer between grids; not a warm start
         improve = state is None
     improve = improve and order == 2 and hasattr(pde, "improve_guess")
     if unknowns is None:
-        x = first if first is not None else np.asarray(state.data, dtype=float)
-        prob.transforms.check_domain(x.reshape(prob.shape), prob.labels)
-        x = x.reshape(prob.shape)
+        if first:  # a granpde PDE's first guess as arrays (with the packing gaps if it
+            # takes them: a guess at a jammed state rounds nu onto its bound)
+            x = np.asarray(pde.initial_data(**({"gaps": True} if prob.spec.complements
+                                               else {})), dtype=float)
+        else:
+            x = np.asarray(state.data, dtype=float).reshape(prob.shape)
+        prob.transforms.check_domain(x, prob.labels)
         better = pde.improve_guess(np.ascontiguousarray(x)) if improve else None
         y = prob.transforms.to_y(x if better is None else better)
     else:
@@ -302,15 +343,18 @@ def solve_steady(
         if not np.all(np.isfinite(y)):
             msg = "unknowns must be finite"
             raise ValueError(msg)
-        better = pde.improve_guess(prob.transforms.to_x(y)[0]) if improve else None
-        if better is not None:
-            y = prob.transforms.to_y(better)
+        if improve:  # the data with the packing gaps the unknowns hold (complement rows)
+            x = np.concatenate([prob.transforms.to_x(y)[0], prob.transforms.complements(y)])
+            better = pde.improve_guess(np.ascontiguousarray(x))
+            if better is not None:
+                y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
-    status, iterations, jacobians, norm, history, seconds = prob.solve(
-        y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step)
+    status, iterations, jacobians, norm, floor, history, seconds = prob.solve(
+        y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
+        local=local_dtau)
     if status in (_ptc.CONVERGED, _ptc.STALLED):
         return SteadyResult(None, norm, iterations, seconds, history, jacobians,
-                            status == _ptc.STALLED, y, prob)
+                            status == _ptc.STALLED, y, prob, floor=float(floor))
     prob.residual(y)  # the diagnostics of the state where it stopped
     worst = prob.worst() if np.all(np.isfinite(prob.scaled)) else None
     where = f" in {worst[0]} at cell {worst[1]}" if worst else ""
@@ -321,4 +365,4 @@ def solve_steady(
     else:
         msg = (f"no steady state after {max_iter} iterations: max residual {norm:.3g}{where}; "
                f"history {trail}")
-    raise SteadyStateError(msg, history, worst)
+    raise SteadyStateError(msg, history, worst, unknowns=y, floor=float(floor))
