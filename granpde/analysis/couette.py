@@ -8,6 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .._checks import MIN_TOL
 from .._output import save_figure
 from ..pdes.couette import CouettePDE
 from ..pdes.couette_high_order import fill_weights
@@ -16,7 +17,7 @@ from ..scenes.couette import Couette
 from ..solvers.continuation import NEWTON_DTAU, WARM_DTAU, combined, homotopy, interpolate, refine
 from ..solvers.mu_i_couette import MuIProfile, solve_mu_i_couette
 from ..solvers.steady import ORDERS, TOL, SteadyResult, SteadyStateError, solve_steady
-from .rescue import rescue
+from .rescue import classified, rescue
 from .richardson import richardson
 
 #: coarsest grid of the grid sequencing of cold solves
@@ -28,6 +29,9 @@ EXTRAPOLATED = ("shear_stress_inner", "torque_per_height")
 HIGH_ORDER_TOL = 1e-2
 #: ... but not below this times cells^2, a few times the residual's round-off floor
 ROUND_OFF = 2e-14
+#: a solution whose torque is less constant than its residual promises is polished by
+#: Newton steps to a residual this factor smaller
+POLISH = 1e-3
 #: first pseudo time step of a warm start with friction: its near-yield zone makes the first
 #: Newton steps overshoot (9 Jacobians at 10 time scales, 15 at 1e3 on the bench's cell)
 FRICTION_WARM_DTAU = 10.0
@@ -312,26 +316,74 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     if initial is not None:
         start = pde.state_from_arrays(*_rescaled(initial, scene))
         dtau = FRICTION_WARM_DTAU if scene.model.has_friction else WARM_DTAU
-        return CouetteSolution(scene, pde, solve_steady(
-            pde, start, **{"dtau": dtau, **solver_options}))
+        try:
+            return CouetteSolution(scene, pde, solve_steady(
+                pde, start, **{"dtau": dtau, **solver_options}))
+        except SteadyStateError as err:
+            raise classified(scene, [err]) from None
+
+    def cold(cells, **options):
+        return _cold(scene.with_(cells=cells) if cells != scene.cells else scene,
+                     options or solver_options, pde if cells == scene.cells else None)
+
+    try:
+        result = _first_path(scene, pde, coarsest, solver_options)
+    except SteadyStateError as err:
+        result = rescue(scene, err, cold, lambda s, o: _first_path(s, None, coarsest, o),
+                        coarsest, solver_options)
+    return _polished(CouetteSolution(scene, pde, result), solver_options)
+
+
+def torque_spread(sol: CouetteSolution) -> float:
+    """max |r^2 tau - mean| / |mean| over the faces (0 in an exact steady state)."""
+    torque = sol.faces["torque"]
+    mean = float(np.mean(torque))
+    return float(np.max(np.abs(torque - mean)) / abs(mean)) if mean else math.inf
+
+
+def _polished(sol: CouetteSolution, options: dict) -> CouetteSolution:
+    """``sol``, or, where its torque is less constant than the residual it was solved to
+    promises (:data:`~granpde.analysis.verify.TORQUE_PER_TOL`), the solution of Newton
+    steps from it to a residual :data:`POLISH` times smaller (never below
+    :data:`~granpde._checks.MIN_TOL`)."""
+    from .verify import TORQUE_FLOOR, TORQUE_PER_TOL
+
+    tol = options.get("tol", TOL)
+    if sol.result.stalled or torque_spread(sol) <= max(TORQUE_FLOOR, TORQUE_PER_TOL * tol):
+        return sol
+    try:
+        res = solve_steady(sol.pde, unknowns=sol.result.unknowns, improve=False, **{
+            **options, "dtau": NEWTON_DTAU, "tol": max(POLISH * tol, MIN_TOL)})
+    except SteadyStateError:
+        return sol
+    polished = combined([sol.result, res])
+    polished.levels = sol.result.levels
+    return CouetteSolution(sol.scene, sol.pde, polished, sol.order)
+
+
+def _cold(scene: Couette, options: dict, pde: CouettePDE | None = None) -> SteadyResult:
+    """A cold solve on the scene's own grid (``pde``: its PDE, if built)."""
+    if scene.model.has_friction:
+        return _friction_homotopy(scene, **options)
+    return solve_steady(pde or CouettePDE(scene), **options)
+
+
+def _first_path(scene: Couette, pde: CouettePDE | None, coarsest: int | None,
+                options: dict) -> SteadyResult:
+    """The first path of :func:`solve_couette`: grid sequencing from ``coarsest`` cells (or
+    the scene's grid only) of cold solves."""
+    pde = pde or CouettePDE(scene)
 
     def make(cells):
         return pde if cells == scene.cells else CouettePDE(scene.with_(cells=cells))
 
-    def cold(cells, **options):
-        options = options or solver_options
-        if scene.model.has_friction:
-            return _friction_homotopy(scene.with_(cells=cells), **options)
-        return solve_steady(make(cells), **options)
+    def cold(cells):
+        return _cold(scene.with_(cells=cells) if cells != scene.cells else scene, options,
+                     pde if cells == scene.cells else None)
 
-    try:
-        if coarsest is None:
-            result = cold(scene.cells)
-        else:
-            result = refine(make, scene.cells, coarsest=coarsest, first=cold, **solver_options)
-    except SteadyStateError as err:
-        result = rescue(scene, err, cold, coarsest, solver_options)
-    return CouetteSolution(scene, pde, result)
+    if coarsest is None:
+        return cold(scene.cells)
+    return refine(make, scene.cells, coarsest=coarsest, first=cold, **options)
 
 
 def high_order_tol(tol: float, cells: int) -> float:
@@ -350,8 +402,11 @@ def _high_order(scene: Couette, order: int, initial, coarsest, options) -> Couet
             "tol": high_order_tol(options.get("tol", TOL), scene.cells)}
     if initial is not None:
         start = pde.state_from_arrays(*_rescaled(initial, scene))
-        return CouetteSolution(scene, pde, solve_steady(pde, start, order=order, **warm),
-                               order)
+        try:
+            return CouetteSolution(scene, pde, solve_steady(pde, start, order=order, **warm),
+                                   order)
+        except SteadyStateError as err:
+            raise classified(scene, [err]) from None
     half = scene.cells // 2
     stages = []
     if coarsest is not None and scene.cells % 2 == 0 and half >= coarsest:
@@ -365,7 +420,10 @@ def _high_order(scene: Couette, order: int, initial, coarsest, options) -> Couet
             stages = []
     if not stages:  # the scene's own grid at second order first, then pseudo time steps
         base = solve_couette(scene, coarsest=coarsest, **options).result
-        stages = [base, solve_steady(pde, unknowns=base.unknowns, order=order, **warm)]
+        try:
+            stages = [base, solve_steady(pde, unknowns=base.unknowns, order=order, **warm)]
+        except SteadyStateError as err:
+            raise classified(scene, [err]) from None
     result = combined(stages)
     result.levels = [*base.levels, base] if base.unknowns.shape[1] < scene.cells else base.levels
     return CouetteSolution(scene, pde, result, order)

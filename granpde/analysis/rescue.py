@@ -8,7 +8,12 @@ a complete cold solve, and the first that converges is the answer:
    no longer hold the pseudo time step of the whole cell down;
 2. the dense-limit band first guess (:meth:`CouettePDE.initial_data` ``"band"``, packing
    gaps to full precision, u made steady for it), with local steps: for gaps much wider
-   than the band, where the uniform guess is far from the state.
+   than the band, where the uniform guess is far from the state;
+3. continuation from an easy neighbour (:func:`easy_neighbour`: restitution at least 0.9,
+   a gap of at most 10 d, a fill of at most 0.55 or an inertial number of at least 0.05,
+   specularities of at least 0.1, wall restitutions of at least 0.9, fixed wall
+   temperatures near the shear scale) to the scene, every hard parameter at once along
+   one path (:func:`along`), its steps halved where a step fails.
 
 When all fail, :func:`granpde.analysis.diagnosis.diagnose` classifies the failure from the
 state where the attempt that went furthest stopped, and the
@@ -19,21 +24,92 @@ state where the attempt that went furthest stopped, and the
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
 from ..pdes.couette import CouettePDE
 from ..scenes.couette import Couette
-from ..solvers.continuation import refine
+from ..solvers.continuation import combined, refine, sweep
 from ..solvers.steady import SteadyResult, SteadyStateError, solve_steady
 from ..solvers.transforms import Transforms
 from .diagnosis import diagnose
 
 
 def band_unknowns(pde: CouettePDE) -> np.ndarray:
-    """The solver's unknowns of the band first guess, packing gaps kept and u steady."""
-    data = pde.project_momentum(np.ascontiguousarray(pde.initial_data("band", gaps=True)))
-    return Transforms(pde.steady_spec()).to_y(data)
+    """The solver's unknowns of the band first guess, packing gaps kept and u steady for
+    it (where the momentum projection finds a finite profile: not in a cell so cold and
+    jammed that its viscosities overflow)."""
+    data = np.ascontiguousarray(pde.initial_data("band", gaps=True))
+    steady = pde.project_momentum(data)
+    return Transforms(pde.steady_spec()).to_y(steady if np.all(np.isfinite(steady)) else data)
+
+
+#: the easy neighbour's bounds (see the module's description)
+EASY = {"restitution": 0.9, "gap_diameters": 10.0, "fill": 0.55, "inertial": 0.05,
+        "specularity": 0.1, "wall_restitution": 0.9, "wall_temperature": 0.3}
+#: most halvings of a continuation step
+HALVINGS = 10
+
+
+def easy_neighbour(scene: Couette) -> dict:
+    """The easy end of the continuation path to ``scene``: the values its hard
+    parameters start from (:data:`EASY`)."""
+    gap = min(scene.gap, EASY["gap_diameters"] * scene.diameter)
+    rate = scene.speed_scale / gap
+    out = {"restitution": max(scene.model.restitution, EASY["restitution"]),
+           "r_outer": scene.r_inner + gap}
+    if scene.fill is not None:
+        out["fill"] = min(scene.fill, EASY["fill"])
+    else:
+        easy = scene.density * (rate * scene.diameter / EASY["inertial"]) ** 2
+        out["pressure"] = min(scene.pressure, easy)
+    for side in ("inner", "outer"):
+        wall = getattr(scene, side)
+        out[side] = {"specularity": max(wall.specularity, EASY["specularity"]),
+                     "wall_restitution": max(wall.wall_restitution, EASY["wall_restitution"]),
+                     "value": EASY["wall_temperature"] * (scene.diameter * rate) ** 2}
+    return out
+
+
+def along(scene: Couette, easy: dict, t: float) -> Couette:
+    """The scene at ``t`` of the path from ``easy`` (t = 0) to ``scene`` (t = 1): linear in
+    the restitutions, the outer radius and the fill, geometric in the pressure, the
+    specularities and the fixed wall temperatures."""
+    if t >= 1.0:
+        return scene
+
+    def lin(a, b):
+        return a + (b - a) * t
+
+    def geo(a, b):
+        return a * (b / a) ** t
+
+    changes = {"model": scene.model.vary(restitution=lin(easy["restitution"],
+                                                         scene.model.restitution)),
+               "r_outer": lin(easy["r_outer"], scene.r_outer)}
+    if scene.fill is not None:
+        changes["fill"] = lin(easy["fill"], scene.fill)
+    else:
+        changes["pressure"] = geo(easy["pressure"], scene.pressure)
+    for side in ("inner", "outer"):
+        wall, e = getattr(scene, side), easy[side]
+        changes[side] = replace(
+            wall, specularity=geo(e["specularity"], wall.specularity),
+            wall_restitution=lin(e["wall_restitution"], wall.wall_restitution),
+            value=geo(e["value"], wall.value) if wall.value is not None else None)
+    return scene.with_(**changes)
+
+
+def continuation(scene: Couette, first_path: Callable, options: dict) -> SteadyResult:
+    """The steady state reached from the easy neighbour (solved by ``first_path(scene,
+    options)``) along :func:`along`, on the scene's grid."""
+    easy = easy_neighbour(scene)
+    start = first_path(along(scene, easy, 0.0), options)
+    path = sweep(lambda t: CouettePDE(along(scene, easy, t)), [1.0],
+                 initial=start, start=0.0, max_halvings=HALVINGS, geometric=False,
+                 **{**options, "local_dtau": True})
+    return combined([start, *(res for _, res in path)])
 
 
 def attempts(scene: Couette, cold: Callable, options: dict) -> list[Callable]:
@@ -50,10 +126,11 @@ def attempts(scene: Couette, cold: Callable, options: dict) -> list[Callable]:
     return out
 
 
-def rescue(scene: Couette, first: SteadyStateError, cold: Callable, coarsest: int | None,
-           options: dict) -> SteadyResult:
-    """The steady state by the attempts after ``first`` failed, or a classified
-    :class:`SteadyStateError`."""
+def rescue(scene: Couette, first: SteadyStateError, cold: Callable, first_path: Callable,
+           coarsest: int | None, options: dict) -> SteadyResult:
+    """The steady state by the attempts after ``first`` failed (``cold(cells,
+    **options)`` the first path's cold solve on a grid, ``first_path(scene, options)`` its
+    whole solve of a scene), or a classified :class:`SteadyStateError`."""
     failures = [first]
 
     def make(n):
@@ -67,6 +144,10 @@ def rescue(scene: Couette, first: SteadyStateError, cold: Callable, coarsest: in
                           **{**options, "local_dtau": True})
         except SteadyStateError as err:
             failures.append(err)
+    try:
+        return continuation(scene, first_path, options)
+    except SteadyStateError as err:
+        failures.append(err)
     raise classified(scene, failures)
 
 

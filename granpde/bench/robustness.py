@@ -28,6 +28,8 @@ import traceback
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
+
 from .. import io
 from . import valid_scenes
 
@@ -44,7 +46,8 @@ REGIONS = ("pressure-confined divergence", "restitution 0.3-0.5", "gap 60-200 d"
 
 
 def independent_check(sol) -> tuple[bool, str]:
-    """Whether a solution passes the check that does not use the solver's residual."""
+    """Whether a solution passes the check that does not use the solver's residual: the
+    global energy balance (:func:`energy_closure`)."""
     if sol.temperature is None:
         return True, "mu(I): exact state"
     from . import conservation
@@ -52,11 +55,25 @@ def independent_check(sol) -> tuple[bool, str]:
     phys = conservation.physical(sol)
     if not all(phys.values()):
         return False, "unphysical: " + ", ".join(k for k, v in phys.items() if not v)
+    error, bound = energy_closure(sol)
+    limit = (ENERGY_RTOL if sol.order == 2 else ENERGY_RTOL_HIGH) + 10.0 * bound
+    return error <= limit, f"energy balance {error:.2e} (limit {limit:.2e})"
+
+
+def energy_closure(sol) -> tuple[float, float]:
+    """The global energy balance of :mod:`.conservation` (relative mismatch, and what the
+    residual explains); without conduction no heat crosses the walls, so their thermal
+    terms drop out and the slip work is lost."""
+    from . import conservation
+
     energy = conservation.energy_balances(sol)["energy"]
-    limit = (ENERGY_RTOL if sol.order == 2 else ENERGY_RTOL_HIGH) + 10.0 * (
-        energy.residual_bound if energy.residual_bound == energy.residual_bound else 0.0)
-    ok = energy.relative_error <= limit
-    return ok, f"energy balance {energy.relative_error:.2e} (limit {limit:.2e})"
+    bound = energy.residual_bound if np.isfinite(energy.residual_bound) else 0.0
+    if sol.scene.conduction:
+        return energy.relative_error, bound
+    t = energy.terms
+    lost = 0.0 if sol.scene.model.options.get("frictional_heating") else t["friction_work"]
+    losses = t["dissipation"] + lost + t["slip_work"]
+    return abs(t["wall_power"] - losses) / energy.scale, bound
 
 
 def run_file(data: dict, folder: Path) -> dict:

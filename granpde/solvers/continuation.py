@@ -24,29 +24,31 @@ def sweep(
     values: Sequence[float],
     *,
     initial=None,
+    start: float | None = None,
     max_halvings: int = 6,
     geometric: bool = True,
     **options,
 ) -> list[tuple[float, SteadyResult]]:
-    """Steady states of ``make_pde(value)`` for each value, each warm-started from the last.
+    """Steady states of ``make_pde(value)`` for each value, each warm-started from the last
+    (its solver unknowns, which keep packing gaps that field values round away).
 
-    When a step fails, intermediate values are inserted (geometric or
-    arithmetic midpoints) up to ``max_halvings`` times before giving up.
+    ``initial``: a state or :class:`SteadyResult` to start from, the solution at the
+    value ``start`` (which lets the first step be halved too). When a step fails,
+    intermediate values are inserted (geometric or arithmetic midpoints) up to
+    ``max_halvings`` times before giving up.
 
     Raises:
         SteadyStateError: if a value cannot be reached.
     """
     results: list[tuple[float, SteadyResult]] = []
-    state, last = initial, None
+    state, last = initial, start
     for target in values:
         pending, halvings = [target], 0
         while pending:
             value = pending[-1]
             pde = make_pde(value)
-            start = None if state is None else _transfer(pde, state)
             try:
-                res = solve_steady(pde, start, **({"dtau": WARM_DTAU} if start is not None
-                                                  else {}) | options)
+                res = solve_steady(pde, **_warm(pde, state, options))
             except SteadyStateError:
                 if last is None or halvings >= max_halvings:
                     raise
@@ -56,9 +58,23 @@ def sweep(
                 pending.append(float(mid))
                 continue
             pending.pop()
-            state, last = res.state, value
+            state, last = res, value
         results.append((target, res))
     return results
+
+
+def _warm(pde, previous, options: dict) -> dict:
+    """solve_steady's arguments for a warm start from ``previous`` (None: a cold start; a
+    SteadyResult: its unknowns where the grid is the same; else a state)."""
+    if previous is None:
+        return dict(options)
+    warm = {"dtau": WARM_DTAU, **options}
+    unknowns = getattr(previous, "unknowns", None)
+    if unknowns is not None and unknowns.shape == previous.problem.shape and \
+            unknowns.shape[1] == pde.grid.shape[0]:
+        return {**warm, "unknowns": unknowns, "improve": options.get("improve", False)}
+    state = previous.state if isinstance(previous, SteadyResult) else previous
+    return {**warm, "state": _transfer(pde, state)}
 
 
 def homotopy(make_pde: Callable[[float], object], start: float, target: float, *,
