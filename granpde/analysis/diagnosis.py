@@ -23,6 +23,7 @@ evidence a user can act on:
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass
 
@@ -32,6 +33,10 @@ from .. import core
 from ..pdes.couette import CouettePDE
 from ..pdes.couette_kernel import geometry
 from ..solvers._ptc import FLOOR_FACTOR
+from ..solvers.steady import solve_steady
+
+#: the largest residual a state is accepted at when it stalls at its round-off floor
+FLOOR_TOL = inspect.signature(solve_steady).parameters["floor_tol"].default
 
 #: a volume fraction below this is a region the grains have left (mean free path
 #: d / (6 sqrt(2) nu g0) of hundreds of diameters)
@@ -161,6 +166,7 @@ def diagnose(scene, err) -> Diagnosis:
     norm = err.history[-1] if err.history else math.nan
     if np.isfinite(floor) and norm <= FLOOR_FACTOR * floor:
         return Diagnosis("round_off_floor", (
-            f"the residual stopped at {norm:.3g}, its round-off floor ({floor:.3g}); "
-            "fewer cells lower the floor (it grows like cells^2)"))
+            f"the residual stopped at {norm:.3g}, at its round-off floor ({floor:.3g}), "
+            f"above {FLOOR_TOL:g}, the most a state is accepted at (a floor above it has "
+            "held wrong stresses); fewer cells lower the floor (it grows like cells^2)"))
     return Diagnosis("not_converged", "no evidence against a steady state was found")

@@ -15,12 +15,9 @@ attributes only) against its own scene and the tolerance it was solved to:
   every face, within ``max(TORQUE_FLOOR, TORQUE_PER_TOL * tol)`` of its mean
   (mu(I): the inertial number of the shear rate and pressure equals that of the
   dilatancy law);
-* ``residual``: at most ``tol``, and never above the loosest tolerance a file may ask,
-  ``MAX_TOL``; for a state the solver accepted at its round-off floor (a fixed point
-  whose plain Newton correction is below 1e-9 in every unknown, while its rates are
-  round-off in rates far faster than the time scale, as in jammed or cold zones), at
-  most ``floor_tol`` or ``FLOOR_FACTOR`` times the floor it measured: there the residual
-  says nothing more, and the other checks hold the answer.
+* ``residual``: at most ``tol`` (or, for a state the solver accepted at its round-off
+  floor, at most that floor), and never above the loosest tolerance a file may ask,
+  ``MAX_TOL``.
 
 A result that fails any check is not an answer: the CLI reports it as a solver
 failure (exit 3) with :meth:`Verification.summary`.
@@ -34,7 +31,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import MAX_TOL
-from ..solvers._ptc import FLOOR_FACTOR
 from ..solvers.steady import TOL, solve_steady
 
 #: mean-fill tolerance: the bordered solve holds the fill to round-off (1e-15 measured on
@@ -117,20 +113,13 @@ def verify_couette(sol, *, tol: float = TOL) -> Verification:
                              f"r^2 tau varies by {spread:.3g} of its mean across the gap "
                              f"(limit {max(TORQUE_FLOOR, TORQUE_PER_TOL * tol):.3g})"))
         result = sol.result
-        limit = _stall_limit(result) if result.stalled else min(tol, MAX_TOL)
+        limit = min(STALL_LIMIT if result.stalled else tol, MAX_TOL)
         checks.append(_check("residual", result.residual, limit,
                              f"residual {result.residual:.3g} against {limit:.3g}"
-                             + (f" (accepted at its round-off floor {result.floor:.3g})"
-                                if result.stalled else "")))
+                             + (" (accepted at its round-off floor)" if result.stalled else "")))
     else:
         checks.append(_dilatancy(sol))
     return Verification(tuple(checks))
-
-
-def _stall_limit(result) -> float:
-    """The residual a state accepted at its round-off floor may have."""
-    floor = getattr(result, "floor", float("nan"))
-    return max(STALL_LIMIT, FLOOR_FACTOR * floor) if np.isfinite(floor) else STALL_LIMIT
 
 
 def _fraction(sol) -> Check:

@@ -7,7 +7,9 @@
 * :mod:`.bvp`: the same cell as an ODE boundary-value problem for ``solve_bvp``;
 * :mod:`.steppers`: granpde's and py-pde's time steppers run to a steady state;
 * :mod:`.workprecision`: the work-precision report (PNG, JSON, Markdown);
-* :mod:`.regularisation`: sensitivity to every regularisation parameter.
+* :mod:`.regularisation`: sensitivity to every regularisation parameter;
+* :mod:`.robustness`: a fixed-seed sample of valid scene files (:mod:`.valid_scenes`)
+  through the CLI's code path, every outcome classified (full report).
 
 Run everything with :func:`run` or ``granpde bench [--quick] [--out DIR]``
 (``python -m granpde.bench`` works too). Heavy modules load on use.
@@ -27,8 +29,9 @@ DEFAULT_OUT = "bench-out"
 
 
 def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
-        suite: bool | None = None) -> dict[str, Path]:
-    """Write the work-precision, regularisation and hard-case reports into ``out_dir``.
+        suite: bool | None = None, robustness: bool | None = None) -> dict[str, Path]:
+    """Write the work-precision, regularisation, hard-case and robustness reports into
+    ``out_dir``.
 
     Args:
         quick: the quick configuration (about a minute on 2 cores) instead of the full
@@ -36,6 +39,8 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
         out_dir: output folder (created).
         log: progress printer.
         suite: run the hard-case suite too (default: only in the full report).
+        robustness: run the robustness sample too (default: only in the full report;
+            about 30 minutes on 2 cores).
 
     Returns:
         The written files by kind.
@@ -57,6 +62,14 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
         paths["hard_cases_md"] = out / "hard_cases.md"
         _output.write_json(paths["hard_cases_json"], workprecision._jsonable(rows), indent=1)
         _output.write_text(paths["hard_cases_md"], suite_markdown(rows))
+    if robustness if robustness is not None else not quick:
+        from . import robustness as sample
+
+        found = sample.run(log=log)
+        paths["robustness_json"] = out / "robustness.json"
+        paths["robustness_md"] = out / "robustness.md"
+        _output.write_json(paths["robustness_json"], workprecision._jsonable(found), indent=1)
+        _output.write_text(paths["robustness_md"], sample.markdown(found))
     log(f"granpde bench: {'quick' if quick else 'full'} report in "
         f"{time.perf_counter() - start:.0f} s")
     return paths

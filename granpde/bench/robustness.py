@@ -106,7 +106,10 @@ def run_file(data: dict, folder: Path) -> dict:
 
 def run(n: int = SAMPLE, seed: int = SEED, *, log=print, only=None) -> dict:
     """The sample through :func:`run_file`; ``only``: the indices to run (a subset)."""
+    from . import machine
+
     files = valid_scenes.sample(n, seed)
+    host = machine.info()
     rows = []
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="granpde-robustness-") as tmp:
@@ -118,8 +121,15 @@ def run(n: int = SAMPLE, seed: int = SEED, *, log=print, only=None) -> dict:
             if row["outcome"] != "solved":
                 log(f"[robustness] {i}: {row['outcome']} {row['reason']} "
                     f"({row['seconds']:.1f} s) {row['detail'][:160]}")
-    return {"n": n, "seed": seed, "rows": rows, "seconds": time.perf_counter() - start,
+    return {"n": n, "seed": seed, "machine": host, "rows": rows,
+            "seconds": time.perf_counter() - start,
             "files": {r["index"]: files[r["index"]] for r in rows if r["outcome"] != "solved"}}
+
+
+def _machine(report: dict) -> str:
+    from .machine import describe
+
+    return describe(report["machine"]) if "machine" in report else "an unrecorded machine"
 
 
 def table(rows: list[dict]) -> list[dict]:
@@ -145,7 +155,7 @@ def markdown(report: dict) -> str:
     lines = ["# Robustness over the valid input space", "",
              f"{len(rows)} valid scene files (seed {report['seed']}, "
              f"granpde.bench.valid_scenes) through the CLI's code path in "
-             f"{report['seconds']:.0f} s.", "",
+             f"{report['seconds']:.0f} s on {_machine(report)}.", "",
              "| region | scenes | solved | failure rate | failures by class |",
              "|---|---|---|---|---|"]
     for r in table(rows):

@@ -113,10 +113,11 @@ def _wall(draw, temperature_scale: float) -> dict:
     return wall
 
 
-def scene_data(draw) -> dict:
-    """One valid Couette scene file (nested tables) from ``draw``'s choices."""
+def scene_data(draw, cells: tuple[int, ...] = CELLS) -> dict:
+    """One valid Couette scene file (nested tables) from ``draw``'s choices (``cells``: the
+    grids to draw from, the first four weighted as :data:`CELLS`)."""
     for _ in range(ATTEMPTS):
-        data = _one(draw)
+        data = _one(draw, cells)
         try:
             io.couette_from_dict(data)
         except schema.SceneError as err:
@@ -128,7 +129,7 @@ def scene_data(draw) -> dict:
     raise RuntimeError(msg)
 
 
-def _one(draw) -> dict:
+def _one(draw, cells: tuple[int, ...]) -> dict:
     family = draw.choice(tuple(FAMILY_WEIGHTS), tuple(FAMILY_WEIGHTS.values()))
     kinetic = family != "mu_i"
     d = _sig(draw.log_uniform(2e-4, 5e-3))
@@ -168,7 +169,7 @@ def _one(draw) -> dict:
         low = max(INERTIAL[0], rate * d / math.sqrt(0.5 * MAX_PRESSURE / rho))
         inertial = draw.log_uniform(low, INERTIAL[1])
         data["confinement"] = {"pressure": _sig(rho * (rate * d / inertial) ** 2)}
-    numerics: dict = {"cells": draw.choice(CELLS, (0.15, 0.35, 0.35, 0.15))}
+    numerics: dict = {"cells": draw.choice(cells, (0.15, 0.35, 0.35, 0.15)[:len(cells)])}
     if kinetic:
         data["walls"] = {side: _wall(draw, (d * rate) ** 2) for side in ("inner", "outer")}
         data["physics"] = {"centrifugal": draw.chance(0.5)}

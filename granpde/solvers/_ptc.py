@@ -27,9 +27,10 @@ CENTRAL_CELLS = 1024  # finer grids get central-difference Jacobians by default
 #: rate of the Couette cells (~1e-2): steps are Newton steps, a chord step keeps its factors
 NEWTON_DTAU = 1e8
 MAX_DTAU = 1e14
-#: a stalled state is also accepted where its residual is at most this many times its
-#: round-off floor (:func:`round_off_floor`) and the plain Newton correction is below
-#: STEP_TOL: the rates there are round-off, however large the time scale makes them
+#: a residual within this factor of its round-off floor (:func:`round_off_floor`) is at
+#: that floor (the diagnosis of a failure); such a state is NOT accepted above
+#: ``floor_tol``: on the wide dense-limit hard case, states whose Newton correction was
+#: below STEP_TOL at their floor held stresses 5-60 % off the exact one (64-512 cells)
 FLOOR_FACTOR = 10.0
 _EPS = np.finfo(np.float64).eps
 
@@ -51,14 +52,6 @@ def round_off_floor(jac, bw, y, order, kinds, upper, dxdy):
         ratio = dxdy[f, cell] / upper[f] if kinds[f] == 2 else 1.0
         worst = max(worst, _EPS * total * ratio)
     return worst
-
-
-@njit(cache=True)
-def _at_floor(newton_step, norm, floor_tol, floor):
-    """Whether a state whose residual stopped falling is a fixed point to round-off: a
-    plain Newton correction below STEP_TOL, and a residual below ``floor_tol`` or within
-    FLOOR_FACTOR of its round-off ``floor``."""
-    return newton_step < STEP_TOL and (norm < floor_tol or norm <= FLOOR_FACTOR * floor)
 
 
 @njit(cache=True)
@@ -91,10 +84,10 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     one) does not hold the pseudo time step of all the others down.
 
     Returns ``(status, iterations, jacobians, residual norm, round-off floor)`` (the
-    floor of the last stall test, NaN without one); ``history`` receives the norm at the
-    start and after each step. A state whose residual stopped falling is accepted
-    (STALLED) where the plain Newton correction is below STEP_TOL and the residual is
-    below ``floor_tol`` or within FLOOR_FACTOR of its round-off floor.
+    floor at the last stall test or where it stopped unconverged, NaN otherwise);
+    ``history`` receives the norm at the start and after each step. A state whose
+    residual stopped falling is accepted (STALLED) where its residual is below
+    ``floor_tol`` and the plain Newton correction below STEP_TOL.
     """
     rates, block = rates_at(rates_address), block_at(block_address)
     nf, nc = y.shape
@@ -159,14 +152,14 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     lu_jacobians, lu_dtau, lu_denom = 0, 0.0, 1.0  # what the factors in lu are of
     for iteration in range(1, max_iter + 1):
         stalled = False
-        if stall >= STALL:
+        if stall >= STALL and norm < floor_tol:
             jacobians += 1
             jac_at_start = True
             size, floor = newton_size()
-            stalled = _at_floor(size, norm, floor_tol, floor)
+            stalled = size < STEP_TOL
             lu_jacobians = 0
-            if not stalled:
-                stall = 0
+        if not stalled and stall >= STALL:
+            stall = 0
         if norm < tol or stalled:
             return (STALLED if stalled and norm >= tol else CONVERGED), iteration - 1, \
                 jacobians, norm, floor
@@ -241,9 +234,8 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
                 y[:] = y0
                 norm = evaluate(y)
                 jacobians += 1
-                lu_jacobians = 0
-                size, floor = newton_size()
-                stalled = _at_floor(size, norm, floor_tol, floor)
+                size, floor = newton_size()  # the floor: for the diagnosis of a failure
+                stalled = norm < floor_tol and size < STEP_TOL
                 return (STALLED if stalled else COLLAPSED), iteration - 1, jacobians, norm, \
                     floor
         jac_at_start = False
@@ -260,4 +252,5 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
         history[iteration] = norm
         work = inner - 2 if stale else inner  # a chord start costs about two passes
         dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), MAX_DTAU)
-    return MAX_ITER, max_iter, jacobians, norm, floor
+    floor = newton_size()[1]  # for the diagnosis of the failure
+    return MAX_ITER, max_iter, jacobians + 1, norm, floor
