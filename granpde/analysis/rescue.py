@@ -49,7 +49,7 @@ def band_unknowns(pde: CouettePDE) -> np.ndarray:
 EASY = {"restitution": 0.9, "gap_diameters": 10.0, "fill": 0.55, "inertial": 0.05,
         "specularity": 0.1, "wall_restitution": 0.9, "wall_temperature": 0.3}
 #: most halvings of a continuation step
-HALVINGS = 10
+HALVINGS = 8
 
 
 def easy_neighbour(scene: Couette) -> dict:
@@ -141,7 +141,7 @@ def rescue(scene: Couette, first: SteadyStateError, cold: Callable, first_path: 
             if coarsest is None:
                 return attempt(scene.cells)
             return refine(make, scene.cells, coarsest=coarsest, first=attempt,
-                          **{**options, "local_dtau": True})
+                          finer_first=False, **{**options, "local_dtau": True})
         except SteadyStateError as err:
             failures.append(err)
     try:

@@ -95,7 +95,8 @@ def homotopy(make_pde: Callable[[float], object], start: float, target: float, *
 
 
 def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
-           first: Callable[[int], SteadyResult] | None = None, **options) -> SteadyResult:
+           first: Callable[[int], SteadyResult] | None = None, finer_first: bool = True,
+           **options) -> SteadyResult:
     """Steady state on ``cells`` cells by grid sequencing.
 
     Solves on the coarsest grid of ``cells, cells/2, ...`` with at least
@@ -105,7 +106,8 @@ def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
     guess stays admissible). Pseudo-time steps on coarse grids are cheap, and
     on each finer grid only a few Newton steps remain. A finer grid whose
     warm start fails is solved by ``first`` instead, and so is the next grid
-    when the coarsest fails. The result's iterations,
+    when the coarsest fails (``finer_first=False``: a failure on the coarsest grid is
+    final). The result's iterations,
     seconds and Jacobian count add up all grids; its ``levels`` are the
     coarser solutions (for Richardson extrapolation).
     """
@@ -121,7 +123,7 @@ def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
             stages = [cold(levels[0])]
             break
         except SteadyStateError:
-            if len(levels) == 1:
+            if len(levels) == 1 or not finer_first:
                 raise
             levels = levels[1:]
     for n in levels[1:]:

@@ -114,3 +114,21 @@ def test_cli_exit_3_leads_with_the_class(tmp_path, capsys):
                           "below")
     assert not out.exists()
     json.dumps(err)  # plain text
+
+
+@pytest.mark.parametrize("cells", [32, 64])
+def test_no_wrong_stress_at_exit_0_on_the_wide_dense_limit(cells):
+    """The exact planar dense limit in a 6-band gap (T falls 5 decades): a state accepted
+    at its round-off floor above floor_tol held a stress 55 % off the exact one on 64
+    cells. Now: the exact stress to 1 % (the second-order error of 32 cells is 2e-3), or
+    a refusal at the round-off floor."""
+    from granpde._commands import SolverFailure, solve_checked
+    from granpde.bench import exact
+
+    ex = exact.dense_limit(lengths=6.0)
+    try:
+        sol = solve_checked(ex.scene(cells), {})
+    except SolverFailure as err:
+        assert err.reason == "round_off_floor", str(err)
+        return
+    assert sol.shear_stress_inner == pytest.approx(ex.tau_inner, rel=1e-2)
