@@ -19,6 +19,7 @@ from .bench import add_parser as add_bench_parser
 from .cli import EXIT_BAD_INPUT
 from .scenes.simple_shear import SimpleShear, solve_simple_shear
 from .schema import limits
+from .sweep.cli import add_sweep_parsers
 
 EXIT_TEXT = """\
 exit status: 0 solved (and the result checked), 1 output pipe closed (| head), 2 bad input
@@ -150,14 +151,39 @@ def _check_reason(check, sol) -> str:
     return "round_off_floor" if stalled and at_floor else "failed_check"
 
 
+def _solve_cylinder(scene, options: dict, args) -> Report:
+    from .analysis.cylinder import solve_cylinder
+    from .solvers.steady import SteadyStateError
+
+    try:
+        sol = solve_cylinder(scene, **options)
+    except SteadyStateError as err:
+        raise SolverFailure(str(err), err.reason) from None
+    out = sol.to_dict()
+    if not np.all(np.isfinite(sol.u_theta)):
+        raise SolverFailure("the steady state has non-finite velocities")
+    lid = scene.lid_validity()
+    rows = [(f"torque {name}", value, "N m") for name, value in sol.torque.items()]
+    rows += [("torque_imbalance", out["torque_imbalance"], "-"),
+             ("residual", out["residual"], "-"), ("iterations", out["iterations"], ""),
+             ("seconds", out["seconds"], "s")]
+    lines = [f"{scene.kind}, {scene.model.family} model, {scene.cells_r} x {scene.cells_z} "
+             f"cells, Fr = {lid['froude']:.2g}, surface rise {lid['rise_in_diameters']:.2g} d",
+             *_table(rows, 24)]
+    return Report(lines, out, sol.plot() if args.plot else None)
+
+
 #: scene kind -> solver (every kind of granpde.schema.KINDS has one)
-SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette}
+SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette,
+           "couette_depth": _solve_cylinder, "split_bottom": _solve_cylinder}
+#: kinds whose results --plot draws
+PLOTTED = ("couette", "couette_depth", "split_bottom")
 
 
 def cmd_solve(args) -> int:
     kind, scene, options = io.load_scene(args.scene)
-    if args.plot and kind != "couette":
-        msg = "--plot is only available for couette scenes"
+    if args.plot and kind not in PLOTTED:
+        msg = f"--plot is available for {', '.join(PLOTTED)} scenes"
         raise io.SceneError(msg)
     _check_outputs([args.json, args.plot], protect=[args.scene])
     report = SOLVERS[kind](scene, options, args)
@@ -210,7 +236,8 @@ def cmd_table(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    """The paper's comparison: all families in the default Couette cell, figures and tables."""
+    """The paper's comparison: all families in the default Couette cell, figures and tables
+    (the solves in sweep stores under ``OUT/sweeps``)."""
     from .analysis.comparison import ComparisonSetup, run_comparison
     from .analysis.report import summary_text, write_report
 
@@ -221,7 +248,8 @@ def cmd_compare(args) -> int:
           f"fill {setup.fill:g} or pressure {setup.pressure:g} Pa, "
           f"{len(setup.speeds)} wall speeds {min(setup.speeds):g}..{max(setup.speeds):g} m/s, "
           f"{setup.cells} cells", flush=True)
-    result = run_comparison(setup, progress=not args.no_progress)
+    result = run_comparison(setup, progress=not args.no_progress, stores=args.out / "sweeps",
+                            resume=args.resume)
     print(summary_text(result))
     for path in write_report(result, args.out):
         print(f"wrote {path}")
@@ -273,7 +301,8 @@ def build_parser() -> argparse.ArgumentParser:
                            epilog=schema.epilog() + "\n\n" + EXIT_TEXT)
     solve.add_argument("scene", type=Path, help="TOML scene file")
     solve.add_argument("--json", type=Path, help="write the result as JSON")
-    solve.add_argument("--plot", type=Path, help="write the profiles as PNG (Couette)")
+    solve.add_argument("--plot", type=Path, help="write the profiles (Couette) or the (r, z) "
+                       "maps as PNG")
     solve.set_defaults(func=cmd_solve)
     info = sub.add_parser("schema", help="the sections and keys of scene files",
                           description="Every section and key of the scene files of a kind: "
@@ -291,9 +320,14 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", type=Path, default=Path("granpde-output"),
                          help="output folder (default: granpde-output)")
     compare.add_argument("--quick", action="store_true", help="4 speeds, 60 cells")
+    compare.add_argument("--resume", action="store_true",
+                         help="finish the sweep stores of an earlier run in OUT/sweeps (with "
+                         "the same options) instead of solving anew; a finished run is "
+                         "redrawn from them")
     compare.add_argument("--no-progress", action="store_true", help="no progress bar")
     compare.set_defaults(func=cmd_compare)
     add_bench_parser(sub)
+    add_sweep_parsers(sub)
     warm = sub.add_parser("compile", help="compile every built-in kernel once, after installing",
                           description="Compile (or load from numba's disk cache) every "
                           "built-in kernel, so that the first solve of a notebook, a script "

@@ -41,7 +41,7 @@ def counting_compilations():
 def _scenes():
     """One small scene per kernel path: second order with each family, wall condition and
     confinement kind; the high orders; friction (its exact momentum block)."""
-    from .models import divergence, ktgf, ktgf_friction
+    from .models import divergence, ktgf, ktgf_friction, nonlocal_fluidity
     from .scenes.couette import Couette, Wall
 
     jj = Wall("johnson_jackson", "johnson_jackson")
@@ -52,24 +52,32 @@ def _scenes():
         (base.with_(model=divergence(), fill=None, pressure=500.0, inner=jj,
                     outer=Wall("no_slip", "fixed", value=1e-4), centrifugal=True), {}),
         (base.with_(model=ktgf_friction(), fill=0.58), {}),
+        (base.with_(model=nonlocal_fluidity(), fill=None, pressure=100.0, wall_speed=2e-4),
+         {}),
     ]
 
 
 def warm() -> dict:
     """Compile or load every built-in kernel: ``{"seconds", "compiled"}``."""
     from .analysis.couette import solve_couette
+    from .analysis.cylinder import solve_cylinder
     from .models import FACTORIES
+    from .scenes.cylinder import couette_depth
     from .scenes.simple_shear import SimpleShear, solve_simple_shear
+    from .schema.keys import KINDS
 
+    sheared = KINDS["simple_shear"].families  # the families with a homogeneous-shear state
     start = time.perf_counter()
     with counting_compilations() as counter:
         for scene, options in _scenes():
             sol = solve_couette(scene, **options)
             sol.to_dict()
             sol.pde.evolution_rate(sol.state)
-        for factory in FACTORIES.values():
-            model = factory()
+        for family in sheared:
+            model = FACTORIES[family]()
             solve_simple_shear(SimpleShear(model, 0.55, 10.0, 1e-3, 2500.0))
             if model.is_kinetic:
                 model.coefficients(np.array([0.3, 0.55]))
+        for family in ("ktgf", "ktgf_friction", "mu_i", "newtonian"):  # the (r, z) kernels
+            solve_cylinder(couette_depth(FACTORIES[family](), omega=0.5, cells_r=8, cells_z=8))
     return {"seconds": time.perf_counter() - start, "compiled": counter.count}

@@ -42,7 +42,7 @@ JJ_FACTOR = math.pi * math.sqrt(3.0)
 #: the code of a role a model does not have (e.g. friction in pure KTGF)
 ABSENT = -2
 (RADIAL, PRESSURE, VISCOSITY, CONDUCTIVITY, DISSIPATION, FRICTIONAL_PRESSURE,
- FRICTIONAL_VISCOSITY, MU_I) = range(len(ROLES))
+ FRICTIONAL_VISCOSITY, MU_I, NONLOCAL_FLUIDITY) = range(len(ROLES))
 _R = len(ROLES)
 #: index of the flag "a role has a user's closure" in a model vector
 CUSTOMISED = 3 + 2 * _R
@@ -186,6 +186,17 @@ def mu_of_inertial(model, fns, inertial):
 
 
 @njit(cache=True)
+def fluidity(model, p, rho, d, mu):
+    """(g_loc, m) of a nonlocal model at stress ratio ``mu`` and pressure ``p``: the local
+    fluidity [1/s] and the weight (A d / xi)^2 of the steady fluidity equation
+    (A d)^2 lap g = m (g - g_loc); the nonlocal amplitude A is the closure's third
+    parameter."""
+    par = closure_parameters(model, NONLOCAL_FLUIDITY)
+    scaled, m = dispatch.fluidity_pair(int(model[2 + NONLOCAL_FLUIDITY]), mu, par)
+    return math.sqrt(p / rho) / d * scaled, m
+
+
+@njit(cache=True)
 def shear_rate_at_stress(stress, mu, p_f, extra, model, fns):
     """The shear rate x with ``(mu + extra + mu_f(p_f, x)) x = stress``: ``mu`` the
     kinetic-collisional viscosity, ``extra`` a linear term (a wall stencil's share of the
@@ -211,18 +222,32 @@ def shear_rate_from(stress, mu, p_f, extra, start, model, fns):
         x = lo if hi == math.inf else math.sqrt(lo * hi)
     for _ in range(200):
         mf, dmf = frictional_viscosity(model, fns, p_f, x)
-        f = (lin + mf) * x - target
-        if f == 0.0:
+        x, lo, hi, done = bracketed_newton(x, (lin + mf) * x - target, lin + mf + x * dmf,
+                                           lo, hi, True)
+        if done:
             break
-        if f > 0.0:
-            hi = x
-        else:
-            lo = x
-        if hi - lo <= 1e-15 * hi:
-            break
-        step = x - f / (lin + mf + x * dmf)
-        x = step if lo < step < hi else math.sqrt(lo * hi) if hi < math.inf else 2.0 * lo
     return math.copysign(x, stress)
+
+
+@njit(cache=True)
+def bracketed_newton(x, f, slope, lo, hi, geometric):
+    """One step of Newton's method on an increasing function, safeguarded by its bracket
+    [lo, hi]: ``(next x, lo, hi, done)`` from the value ``f`` and ``slope`` at x (a step
+    leaving the bracket bisects it, in log x where ``geometric``)."""
+    if f == 0.0:
+        return x, lo, hi, True
+    if f > 0.0:
+        hi = x
+    else:
+        lo = x
+    if hi - lo <= 1e-15 * abs(hi):
+        return x, lo, hi, True
+    step = x - f / slope if slope > 0.0 else math.nan
+    if lo < step < hi:
+        return step, lo, hi, False
+    if not geometric:
+        return 0.5 * (lo + hi), lo, hi, False
+    return (math.sqrt(lo * hi) if hi < math.inf else 2.0 * lo), lo, hi, False
 
 
 @njit(cache=True)
@@ -336,3 +361,58 @@ def to_y(x, kinds, scale, upper, y):
                 y[f, i] = math.log(x[f, i])
             else:
                 y[f, i] = logit(x[f, i], upper[f] - x[f, i])
+
+
+@njit(cache=True)
+def kinetic_pressure(rho, t, f_p, p_f):
+    """p = rho_s T F_p + p_f [Pa] of a kinetic model (coefficients of :func:`local`)."""
+    return rho * t * f_p + p_f
+
+
+@njit(cache=True)
+def hydrostatic_pressure(p_top, rho, fraction, g, depth):
+    """p = p_top + rho_s phi g depth [Pa]: a column of constant solids fraction ``fraction``
+    at ``depth`` below a lid that carries ``p_top``."""
+    return p_top + rho * fraction * g * depth
+
+
+@njit(cache=True)
+def inertial_number(rate, diameter, rho, pressure):
+    """I = |shear rate| d / sqrt(p / rho_s) (scalars or arrays)."""
+    return np.abs(rate) * diameter / np.sqrt(pressure / rho)
+
+
+@njit(cache=True)
+def mu_i_viscosity(model, fns, pressure, rate, diameter, rho, reg):
+    """The regularised mu(I) viscosity eta = mu(I) p / sqrt(rate^2 + reg^2) [Pa s] and its
+    derivative in ``rate`` (the shear-rate magnitude, >= 0; ``reg`` [1/s] > 0 bounds eta by
+    mu_s p / reg where the material is nearly at rest: the stress eta rate tends to the
+    Coulomb value mu(I) p for rate >> reg)."""
+    big = math.sqrt(rate * rate + reg * reg)
+    scale = diameter / math.sqrt(pressure / rho)
+    mu, dmu = mu_of_inertial(model, fns, rate * scale)
+    eta = mu * pressure / big
+    return eta, (dmu * scale * pressure - eta * rate / big) / big
+
+
+@njit(cache=True)
+def shear_rate_at_stress_across(stress, mu, p_f, extra, across, model, fns):
+    """:func:`shear_rate_at_stress` on a face of an (r, z) cell that also carries the rate
+    ``across`` in the other direction: the frictional viscosity sees the magnitude
+    sqrt(x^2 + across^2). The left side stays increasing in |x| (mu_f x falls slower than
+    1/x), so the same bracket and safeguarded Newton steps (in log |x|) apply."""
+    lin = mu + extra
+    if not has_friction(model) or p_f == 0.0 or stress == 0.0:
+        return stress / lin
+    target = abs(stress)
+    lo = target / (lin + frictional_viscosity(model, fns, p_f, abs(across))[0])
+    hi = target / lin if lin > 0.0 else math.inf
+    x = lo if hi == math.inf else math.sqrt(lo * hi)
+    for _ in range(200):
+        size = math.sqrt(x * x + across * across)
+        mf, dmf = frictional_viscosity(model, fns, p_f, size)
+        x, lo, hi, done = bracketed_newton(x, (lin + mf) * x - target,
+                                           lin + mf + x * x * dmf / size, lo, hi, True)
+        if done:
+            break
+    return math.copysign(x, stress)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -24,10 +24,15 @@ from numba import njit
 
 from ._checks import check_positive, check_range, check_scalar
 from .closures import REGISTRIES, Closure, custom_closure
+from .closures.nonlocal_fluidity import (
+    MODEL_PARAMETERS,
+    PACKING_FRACTION,
+    check_model_parameters,
+)
 from .closures.runtime import slot_addresses
 from .core import local, pack_model
 
-FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i")
+FAMILIES = ("ktgf", "ktgf_friction", "divergence", "mu_i", "nonlocal")
 #: the families with a granular temperature (kinetic-theory coefficients)
 KINETIC_FAMILIES = ("ktgf", "ktgf_friction", "divergence")
 _KINETIC_ROLES = ("radial", "pressure", "viscosity", "conductivity", "dissipation")
@@ -61,6 +66,8 @@ class Model:
     choices: dict[str, Choice]
     options: dict = field(default_factory=dict)
     dilatancy: float = 0.0
+    #: the constant viscosity of the ``newtonian`` family [Pa s] (0 for the others)
+    viscosity: float = 0.0
 
     def __post_init__(self):
         # the dicts are private copies; freeze them against mutation by users
@@ -99,6 +106,10 @@ class Model:
         out.update({role: c.describe() for role, c in self.choices.items()})
         if self.family == "mu_i":
             out["dilatancy"] = self.dilatancy
+        if self.family == "newtonian":
+            out["viscosity"] = self.viscosity
+        if self.family == "nonlocal":
+            out["packing_fraction"] = out.pop("nu_max")
         return out
 
     def check_nu(self, nu, name: str = "nu"):
@@ -378,11 +389,47 @@ def _check_rheology(model: Model) -> None:
         raise ValueError(msg)
 
 
+def nonlocal_fluidity(*, rheology="henann_kamrin", packing_fraction: float = PACKING_FRACTION,
+                      restitution: float = 0.9, **params: float) -> Model:
+    """Nonlocal granular fluidity (Henann & Kamrin 2013), glass-bead mu_s, b, A by default.
+
+    ``rheology`` is ``"henann_kamrin"`` (exact cooperativity length, written without its
+    pole) or ``"henann_kamrin_capped"`` (the cap of Henann's UEL; parameter ``xi_cap``).
+    ``packing_fraction`` is the uniform packing of the load (stored as ``nu_max``);
+    ``restitution`` is carried for interface symmetry and unused.
+    """
+    phi = MODEL_PARAMETERS["packing_fraction"].check("packing_fraction", packing_fraction)
+    options = dict(rheology=rheology, packing_fraction=packing_fraction,
+                   restitution=restitution, **params)
+    model = _build("nonlocal", restitution, phi, {"nonlocal_fluidity": rheology}, params,
+                   options)
+    choice = model.choices["nonlocal_fluidity"]
+    check_model_parameters(choice.closure, choice.par, phi)
+    return model
+
+
+def newtonian(*, viscosity: float = 1.0, nu_max: float = 0.63,
+              restitution: float = 0.9) -> Model:
+    """A Newtonian fluid of constant ``viscosity`` [Pa s]: no closures, for verification
+    against exact solutions of the (r, z) cells. ``nu_max`` is the solids fraction of
+    its hydrostatic pressure (unless the scene gives one); ``restitution`` is carried
+    for interface symmetry and unused."""
+    eta = check_scalar("viscosity", viscosity)
+    if eta <= 0:
+        msg = f"viscosity must be > 0 [Pa s], got {eta}"
+        raise ValueError(msg)
+    options = dict(viscosity=viscosity, nu_max=nu_max, restitution=restitution)
+    model = _build("newtonian", restitution, nu_max, {}, {}, options)
+    return replace(model, viscosity=eta)
+
+
 FACTORIES: dict[str, Callable[..., Model]] = {
     "ktgf": ktgf,
     "ktgf_friction": ktgf_friction,
     "divergence": divergence,
     "mu_i": mu_i,
+    "newtonian": newtonian,
+    "nonlocal": nonlocal_fluidity,
 }
 
 

@@ -68,20 +68,11 @@ class CouetteSolution:
         return self.result.data[2]
 
     @cached_property
-    def kernel_data(self) -> np.ndarray:
-        """The state as the kernels take it: u, T, nu and the packing gap nu_max - nu to
-        full precision (from the solver's unknowns; a jammed cell's nu rounds to nu_max)."""
-        res = self.result
-        if res.unknowns is None or res.problem is None:
-            return np.ascontiguousarray(res.data)
-        gaps = res.problem.transforms.complements(res.unknowns)
-        return np.ascontiguousarray(np.concatenate([res.data, gaps]))
-
-    @cached_property
     def _fluxes(self):
         faces = np.empty((len(FACE_ROWS), self.scene.cells + 1))
         walls = np.empty(8)
-        pressure = self.pde.fluxes(self.kernel_data, faces, walls, self.order)
+        pressure = self.pde.fluxes(np.ascontiguousarray(self.result.kernel_data), faces, walls,
+                                   self.order)
         return dict(zip(FACE_ROWS, faces, strict=True)), walls, pressure
 
     @property
@@ -307,6 +298,10 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
     """
     if scene.model.family == "mu_i":
         return MuICouetteSolution(scene, solve_mu_i_couette(scene))
+    if scene.model.family == "nonlocal":
+        from .nonlocal_couette import solve_nonlocal_couette
+
+        return solve_nonlocal_couette(scene, initial, coarsest=coarsest, **solver_options)
     if order not in ORDERS:
         msg = f"order must be one of {ORDERS}, got {order!r}"
         raise ValueError(msg)
@@ -314,11 +309,10 @@ def solve_couette(scene: Couette, initial=None, *, coarsest: int | None = COARSE
         return _high_order(scene, order, initial, coarsest, solver_options)
     pde = CouettePDE(scene)
     if initial is not None:
-        start = pde.state_from_arrays(*_rescaled(initial, scene))
         dtau = FRICTION_WARM_DTAU if scene.model.has_friction else WARM_DTAU
         try:
             return CouetteSolution(scene, pde, solve_steady(
-                pde, start, **{"dtau": dtau, **solver_options}))
+                pde, _rescaled(initial, scene), **{"dtau": dtau, **solver_options}))
         except SteadyStateError as err:
             raise classified(scene, [err]) from None
 
@@ -401,10 +395,9 @@ def _high_order(scene: Couette, order: int, initial, coarsest, options) -> Couet
     warm = {"dtau": WARM_DTAU, **options,
             "tol": high_order_tol(options.get("tol", TOL), scene.cells)}
     if initial is not None:
-        start = pde.state_from_arrays(*_rescaled(initial, scene))
         try:
-            return CouetteSolution(scene, pde, solve_steady(pde, start, order=order, **warm),
-                                   order)
+            return CouetteSolution(scene, pde, solve_steady(pde, _rescaled(initial, scene),
+                                                            order=order, **warm), order)
         except SteadyStateError as err:
             raise classified(scene, [err]) from None
     half = scene.cells // 2

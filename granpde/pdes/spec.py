@@ -84,6 +84,13 @@ class SteadySpec:
         central: central-difference Jacobians (twice the evaluations, exact for
             quadratic terms: steep terms such as regularised friction make forward
             differences too coarse); default on grids finer than 1024 cells.
+        cross: on a 2-D grid, a cell's rate depends only on the cells of its row and
+            its column within ``stencil`` (a cross, as a 5-point Laplacian), not on the
+            whole box: the sparse Jacobian then needs fewer colours.
+        difference_step: relative step of the sparse path's finite differences (default
+            sqrt(machine epsilon)); rates that change on a scale far below the unknowns'
+            own (a regularised yield stress) want a smaller one: the truncation error
+            falls with the step, the round-off error grows only as epsilon / step.
     """
 
     fields: tuple[FieldSpec, ...]
@@ -94,6 +101,8 @@ class SteadySpec:
     exact_block: tuple[int, object] | None = None
     complements: bool = False
     central: bool | None = None
+    cross: bool = False
+    difference_step: float | None = None
 
     @classmethod
     def default(cls, state) -> SteadySpec:

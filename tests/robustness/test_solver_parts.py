@@ -31,7 +31,7 @@ def test_round_off_floor_bounds_the_round_off_of_the_residual():
     prob, y = res.problem, np.ascontiguousarray(res.unknowns)
     r = prob.residual(y)
     base = prob.scaled.copy()
-    x, dxdy = prob.transforms.to_x(y)
+    _x, dxdy = prob.transforms.to_x(y)
     floor = round_off_floor(prob.jacobian(y, r), prob.bw, y, prob.order_array, prob.kinds,
                             prob.transforms.upper, dxdy)
     rng = np.random.default_rng(3)
@@ -49,7 +49,7 @@ def test_dense_first_guess_holds_the_pressure_to_full_precision():
     at its packing gap, to 1e-9."""
     scene = JAMMED.with_(pressure=1e9)
     pde = CouettePDE(scene)
-    u, temp, nu, gap = pde.initial_data(gaps=True)
+    _u, temp, nu, gap = pde.initial_data(gaps=True)
     assert gap[0] < 1e-6 * scene.model.nu_max
     assert nu[0] + gap[0] == pytest.approx(scene.model.nu_max, rel=1e-15)
     c = core.local(*scene.model.runtime, float(nu[0]), float(gap[0]))
@@ -71,7 +71,8 @@ def test_least_pressure_is_the_minimum_of_homogeneous_shear():
                                               scene.density)).pressure
 
     assert pressure(nu) == pytest.approx(p_min, rel=1e-9)
-    assert pressure(0.8 * nu) > p_min and pressure(1.25 * nu) > p_min
+    assert pressure(0.8 * nu) > p_min
+    assert pressure(1.25 * nu) > p_min
     assert scene.pressure < p_min  # the case's pressure has no steady state
 
 
@@ -80,7 +81,7 @@ def test_packing_gaps_survive_the_transforms():
     unknown back exactly, where nu itself has rounded onto nu_max."""
     prob = SteadyProblem(CouettePDE(JAMMED))
     y = np.array([[0.5] * 16, [-3.0] * 16, np.linspace(1.0, 60.0, 16)])
-    x = np.concatenate([prob.transforms.to_x(y)[0], prob.transforms.complements(y)])
+    x = prob.transforms.to_x(y, prob.complements)[0]
     assert x[2, -1] == JAMMED.model.nu_max
     np.testing.assert_allclose(prob.transforms.to_y(x), y, rtol=1e-14)
 
@@ -101,9 +102,11 @@ def test_continuation_path_ends_at_the_scene_and_starts_easy():
     easy = easy_neighbour(scene)
     assert along(scene, easy, 1.0) is scene
     start = along(scene, easy, 0.0)
-    assert start.model.restitution == 0.9 and start.fill == 0.55
+    assert start.model.restitution == 0.9
+    assert start.fill == 0.55
     assert start.gap_in_diameters() == pytest.approx(10.0)
-    assert start.inner.specularity == 0.1 and start.inner.slip == "johnson_jackson"
+    assert start.inner.specularity == 0.1
+    assert start.inner.slip == "johnson_jackson"
     half = along(scene, easy, 0.5)
     assert half.inner.specularity == pytest.approx(np.sqrt(0.1 * 1e-3))
     assert half.model.restitution == pytest.approx(0.65)

@@ -85,7 +85,8 @@ def test_the_table_counts_every_scene_once_per_region():
             {"index": 1, "outcome": "refused", "reason": "no_steady_state",
              "detail": "no_steady_state: x", "regions": ["family ktgf", "pressure"]}]
     table = {r["region"]: r for r in robustness.table(rows)}
-    assert table["all"]["scenes"] == 2 and table["all"]["solved"] == 1
+    assert table["all"]["scenes"] == 2
+    assert table["all"]["solved"] == 1
     assert table["family ktgf"]["failure_rate"] == 0.5
     assert table["pressure"]["classes"] == {"refused:no_steady_state": 1}
     assert table["gap 25-60 d"]["failure_rate"] == 0.0
@@ -129,6 +130,8 @@ def test_no_wrong_stress_at_exit_0_on_the_wide_dense_limit(cells):
     try:
         sol = solve_checked(ex.scene(cells), {})
     except SolverFailure as err:
-        assert err.reason == "round_off_floor", str(err)
-        return
-    assert sol.shear_stress_inner == pytest.approx(ex.tau_inner, rel=1e-2)
+        reason = err.reason
+    else:
+        reason = None
+        assert sol.shear_stress_inner == pytest.approx(ex.tau_inner, rel=1e-2)
+    assert reason in (None, "round_off_floor")
