@@ -166,7 +166,8 @@ def diagnose(scene, err) -> Diagnosis:
     norm = err.history[-1] if err.history else math.nan
     if np.isfinite(floor) and norm <= FLOOR_FACTOR * floor:
         return Diagnosis("round_off_floor", (
-            f"the residual stopped at {norm:.3g}, at its round-off floor ({floor:.3g}), "
-            f"above {FLOOR_TOL:g}, the most a state is accepted at (a floor above it has "
-            "held wrong stresses); fewer cells lower the floor (it grows like cells^2)"))
+            f"the residual stopped at {norm:.3g}, within its round-off floor (a rounding "
+            f"error of every unknown changes the residual by up to {floor:.3g}), above "
+            f"{FLOOR_TOL:g}, the most a state is accepted at (a floor above it has held "
+            "wrong stresses); fewer cells lower the floor (it grows like cells^2)"))
     return Diagnosis("not_converged", "no evidence against a steady state was found")
