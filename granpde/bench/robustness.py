@@ -168,3 +168,20 @@ def markdown(report: dict) -> str:
             lines.append(f"- {r['index']}: {r['outcome']} {r['reason']}: "
                          f"{r['detail'][:200].replace('|', '/')}")
     return "\n".join(lines) + "\n"
+
+
+def before_after(before: dict, after: dict, labels: tuple[str, str] = ("before", "after")) -> str:
+    """Failure rates per region of two runs of the same scenes side by side (Markdown)."""
+    shared = {r["index"] for r in before["rows"]} & {r["index"] for r in after["rows"]}
+    tables = [{t["region"]: t for t in table([r for r in rep["rows"] if r["index"] in shared])}
+              for rep in (before, after)]
+    lines = [f"| region | scenes | solved {labels[0]} | solved {labels[1]} | "
+             f"failure rate {labels[0]} | failure rate {labels[1]} |", "|---|---|---|---|---|---|"]
+    for name, b in tables[0].items():
+        a = tables[1].get(name)
+        if a is None or not b["scenes"]:
+            continue
+        lines.append(f"| {name} | {b['scenes']} | {b['solved']} | {a['solved']} | "
+                     f"{100 * b['failure_rate']:.0f} % | {100 * a['failure_rate']:.0f} % |")
+    return "\n".join(lines) + "\n"
+

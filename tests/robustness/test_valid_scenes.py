@@ -93,6 +93,12 @@ def test_the_table_counts_every_scene_once_per_region():
     assert table["gap 60-200 d"]["scenes"] == 0
     text = robustness.markdown({"rows": rows, "seed": 7, "seconds": 1.0})
     assert "| pressure | 1 | 0 | 100 % | refused:no_steady_state 1 |" in text
+    later = [{**rows[0], "index": 0}, {**rows[1], "outcome": "solved", "reason": ""},
+             {**rows[1], "index": 2}]  # scene 2: not in the first run, not compared
+    text = robustness.before_after({"rows": rows}, {"rows": later})
+    assert "| all | 2 | 1 | 2 | 50 % | 0 % |" in text
+    assert "| pressure | 1 | 0 | 1 | 100 % | 0 % |" in text
+    assert "gap 60-200 d" not in text  # no scenes there
 
 
 def test_cli_exit_3_leads_with_the_class(tmp_path, capsys):
