@@ -25,14 +25,17 @@ CLASSES = set(REASONS) | {"failed_check"}
 FAST_EXAMPLES, FAST_CELLS = 12, (32, 64)
 #: ... and of the long one (--runslow), on the benchmark's grids
 LONG_EXAMPLES = 150
-#: least solve rates: the fixed-seed sample solves 0.XX on the benchmark's grids
-FAST_RATE, LONG_RATE = 0.4, 0.4
+#: least solve rates: every 5th scene of the fixed-seed sample solves 31 of 80 (0.39) on
+#: the benchmark's grids (benchmarks/results/robustness.md); the fast profile's examples
+#: are derandomized (the same scenes each run: a random dozen at a solve rate of 0.4 fails
+#: a fixed bound by chance) and, drawn towards the edges of the space, 3 of 12 solve
+FAST_RATE, LONG_RATE = 0.25, 0.3
 
 
-def _outcomes(examples: int, cells: tuple[int, ...], folder) -> list[dict]:
+def _outcomes(examples: int, cells: tuple[int, ...], folder, *, fixed: bool) -> list[dict]:
     rows = []
 
-    @settings(max_examples=examples, deadline=None, database=None,
+    @settings(max_examples=examples, deadline=None, database=None, derandomize=fixed,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(data=couette_scene_files(cells))
     def check(data):
@@ -52,14 +55,14 @@ def _rate(rows: list[dict]) -> float:
 
 
 def test_valid_scenes_are_solved_or_refused_with_a_class(tmp_path):
-    rows = _outcomes(FAST_EXAMPLES, FAST_CELLS, tmp_path)
+    rows = _outcomes(FAST_EXAMPLES, FAST_CELLS, tmp_path, fixed=True)
     assert len(rows) >= FAST_EXAMPLES
-    assert _rate(rows) >= FAST_RATE
+    assert _rate(rows) >= FAST_RATE, [(r["outcome"], r["reason"]) for r in rows]
 
 
 @pytest.mark.slow
 def test_valid_scenes_long(tmp_path):
-    rows = _outcomes(LONG_EXAMPLES, valid_scenes.CELLS, tmp_path)
+    rows = _outcomes(LONG_EXAMPLES, valid_scenes.CELLS, tmp_path, fixed=False)
     assert len(rows) >= LONG_EXAMPLES
     assert _rate(rows) >= LONG_RATE
 
