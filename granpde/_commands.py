@@ -101,14 +101,22 @@ def solve_checked(scene, options: dict):
     """A Couette scene solved and its result checked, as ``granpde solve`` reports it: the
     solution, or :class:`SolverFailure` with the class of the failure."""
     from .analysis.couette import solve_couette
-    from .analysis.verify import verify_couette
     from .solvers.mu_i_couette import MuICouetteError
-    from .solvers.steady import TOL, SteadyStateError
+    from .solvers.steady import SteadyStateError
 
     try:
         sol = solve_couette(scene, **options)
     except (SteadyStateError, MuICouetteError) as err:
         raise SolverFailure(str(err), err.reason) from None
+    return _checked(sol, options)
+
+
+def _checked(sol, options: dict):
+    """``sol`` if it passes its checks (:func:`granpde.analysis.verify.verify_couette`),
+    else :class:`SolverFailure` with the class of the failure."""
+    from .analysis.verify import verify_couette
+    from .solvers.steady import TOL
+
     check = verify_couette(sol, tol=options.get("tol", TOL))
     if not check.passed:
         raise SolverFailure(check.summary(), _check_reason(check, sol))
@@ -116,10 +124,64 @@ def solve_checked(scene, options: dict):
 
 
 def _solve_couette(scene, options: dict, args) -> Report:
+    rtol = options.pop("rtol", None)
+    rtol = args.rtol if args.rtol is not None else rtol
+    if rtol is not None:
+        return _solve_planned(scene, rtol, options, args)
+    if args.explain:
+        msg = "--explain explains a planned solve: give --rtol (or [numerics] rtol)"
+        raise io.SceneError(msg)
     notes = _preflight(scene, options.get("order", 2))
     for line in notes:  # before the solve, which it is about
         print(line, flush=True)
-    sol = solve_checked(scene, options)
+    return _couette_report(solve_checked(scene, options), options, args)
+
+
+def _solve_planned(scene, rtol: float, options: dict, args) -> Report:
+    """A planned solve (:mod:`granpde.planner`): the plan's solution and its verdict (the
+    planner chooses the order and the cells; [numerics] order and cells are not used)."""
+    from .planner import plan
+    from .solvers.mu_i_couette import MuICouetteError
+    from .solvers.steady import SteadyStateError
+
+    options = {k: v for k, v in options.items() if k != "order"}  # the planner's choice
+    try:
+        made = plan(scene, rtol)
+    except ValueError as err:
+        raise io.SceneError(f"--rtol / [numerics] rtol: {err}") from None
+    try:
+        planned = made.solve(**options)
+    except (SteadyStateError, MuICouetteError) as err:
+        raise SolverFailure(str(err), err.reason) from None
+    report = _couette_report(_checked(planned.solution, options), options, args)
+    report.data["plan"] = planned.to_dict()
+    solved = planned.solution.scene.model.family
+    if solved != scene.model.family:  # the kinetic core of a frictional model
+        report.lines[0] = report.lines[0].replace(
+            f"{solved} model", f"{scene.model.family} model (solved as {solved})", 1)
+    if made.given is not None:
+        torque = (2 * np.pi * scene.r_inner**2 * scene.height
+                  * planned.solution.shear_stress_inner)
+        report.lines.insert(0, f"{scene.kind} cell uniform in z, solved as its radial "
+                            f"cross-section: inner-cylinder torque {torque:.6g} N m "
+                            "(2 pi r_i^2 H x the wall stress)")
+    if args.explain:
+        report.lines.append(planned.explain())
+    else:
+        err, sol = planned.error, planned.solution
+        verdict = "met" if planned.met else f"NOT MET: {planned.why}"
+        reduced = ", ".join(f"{d.topic}: {d.choice}" for d in planned.plan.reductions)
+        report.lines.append(
+            f"planned for rtol {rtol:g}: order {planned.plan.order or 'exact'} on "
+            f"{sol.scene.cells} cells" + (f" ({reduced})" if reduced else "")
+            + f"; estimated error: stress {err.stress:.2g}, profiles {err.profiles:.2g}: "
+            f"{verdict} (--explain: the plan and its numbers)")
+    return report
+
+
+def _couette_report(sol, options: dict, args) -> Report:
+    """The table of a checked solution (:func:`_checked`)."""
+    scene = sol.scene
     out = sol.to_dict()
     speeds = f"inner wall {scene.wall_speed:g} m/s"
     if scene.outer_speed:
@@ -155,6 +217,13 @@ def _solve_cylinder(scene, options: dict, args) -> Report:
     from .analysis.cylinder import solve_cylinder
     from .solvers.steady import SteadyStateError
 
+    rtol = options.pop("rtol", None)
+    rtol = args.rtol if args.rtol is not None else rtol
+    if rtol is not None:  # uniform in z: its radial cross-section, planned
+        return _solve_planned(scene, rtol, options, args)
+    if args.explain:
+        msg = "--explain explains a planned solve: give --rtol (or [numerics] rtol)"
+        raise io.SceneError(msg)
     try:
         sol = solve_cylinder(scene, **options)
     except SteadyStateError as err:
@@ -178,6 +247,8 @@ SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette,
            "couette_depth": _solve_cylinder, "split_bottom": _solve_cylinder}
 #: kinds whose results --plot draws
 PLOTTED = ("couette", "couette_depth", "split_bottom")
+#: kinds the planner solves (--rtol, --explain; the (r, z) kinds where uniform in z)
+PLANNED = ("couette", "couette_depth", "split_bottom")
 
 
 def cmd_solve(args) -> int:
@@ -185,6 +256,10 @@ def cmd_solve(args) -> int:
     if args.plot and kind not in PLOTTED:
         msg = f"--plot is available for {', '.join(PLOTTED)} scenes"
         raise io.SceneError(msg)
+    for flag, given in (("--rtol", args.rtol is not None), ("--explain", args.explain)):
+        if given and kind not in PLANNED:
+            msg = f"{flag} is only available for {', '.join(PLANNED)} scenes"
+            raise io.SceneError(msg)
     _check_outputs([args.json, args.plot], protect=[args.scene])
     report = SOLVERS[kind](scene, options, args)
     written = []
@@ -303,6 +378,14 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--json", type=Path, help="write the result as JSON")
     solve.add_argument("--plot", type=Path, help="write the profiles (Couette) or the (r, z) "
                        "maps as PNG")
+    solve.add_argument("--rtol", type=float,
+                       help="planned solve (Couette; an (r, z) cell uniform in z as its radial "
+                       "cross-section): the physics, order and cells chosen "
+                       "for this relative tolerance of the inner-wall stress and the "
+                       "profiles, and proven (overrides [numerics] rtol)")
+    solve.add_argument("--explain", action="store_true",
+                       help="with a planned solve: the plan, the numbers behind each "
+                       "choice, the estimates and what was re-done")
     solve.set_defaults(func=cmd_solve)
     info = sub.add_parser("schema", help="the sections and keys of scene files",
                           description="Every section and key of the scene files of a kind: "

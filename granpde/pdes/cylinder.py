@@ -27,11 +27,6 @@ KINETIC_FIELDS = ("u_theta", "temperature", "nu")
 VISCOUS_FIELDS = ("u_theta",)
 #: the shear rate below which the first guess of T does not follow the shear (of V / gap)
 RATE_FLOOR = 1e-3
-#: relative finite-difference step of the mu(I) cell: its viscosity changes over the
-#: regularisation rate, ~1e-3 of the drive's, so the default step (1.5e-8 of V) would
-#: leave a 1e-3 error in the Jacobian there (measured: Newton then contracts by ~0.1 per
-#: step instead of quadratically)
-MU_I_STEP = 1e-10
 
 
 class CylinderPDE(GranularPDEBase):
@@ -47,6 +42,7 @@ class CylinderPDE(GranularPDEBase):
         self.a = geometry(scene)
         self.b = scene_parameters(scene)
         self.c = wall_table(scene)
+        self._work = None  # a viscous cell's carried-over dual variable (inherit)
 
     @property
     def kinetic(self) -> bool:
@@ -65,7 +61,15 @@ class CylinderPDE(GranularPDEBase):
         fns = self.scene.model.runtime[1]
         if self.kinetic:
             return kinetic.rates.get(), self.kernel.args, fns
-        return viscous.rates.get(), (self.a, self.b, self.c, np.zeros(0)), fns
+        w = viscous.work(self.scene.shape) if self._work is None else self._work.copy()
+        return viscous.rates.get(), (self.a, self.b, self.c, w), fns
+
+    def inherit(self, coarse: CylinderPDE, data: np.ndarray) -> None:
+        """Carry solver state from the steady state ``data`` of this cell on a coarser
+        grid (grid sequencing): a viscous cell's dual variable (:mod:`.cylinder_viscous`)."""
+        if not self.kinetic and coarse.scene.model.family == "mu_i":
+            self._work = viscous.dual_work((coarse.a, coarse.b, coarse.c, coarse.scene.shape),
+                                           data, (self.a, self.b, self.c, self.scene.shape))
 
     def rates(self, data: np.ndarray) -> np.ndarray:
         """The compiled right-hand side of ``data`` (fields [+ packing gap], cells)."""
@@ -185,10 +189,11 @@ class CylinderPDE(GranularPDEBase):
         v = s.speed_scale
         rate_dependent = s.model.has_friction or s.model.family == "mu_i"
         if not self.kinetic:
-            step = MU_I_STEP if rate_dependent else None
+            if not rate_dependent:  # linear: the finite differences are exact
+                return SteadySpec(fields=(FieldSpec("u_theta", scale=v),),
+                                  time_scale=self.time_scale, cross=True)
             return SteadySpec(fields=(FieldSpec("u_theta", scale=v),),
-                              time_scale=self.time_scale, cross=not rate_dependent,
-                              difference_step=step)
+                              time_scale=self.time_scale, exact_jacobian=viscous.jacobian)
         return SteadySpec(
             fields=(FieldSpec("u_theta", scale=v), FieldSpec("temperature", transform="log"),
                     FieldSpec("nu", transform="logit", upper=s.model.nu_max)),

@@ -24,6 +24,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .. import core
 from ..closures.runtime import CompiledOnUse, no_functions
 from ..pdes.spec import SteadySpec
 from . import _compiled, _ptc, sparse_ptc
@@ -120,6 +121,9 @@ class SteadyResult:
 TOL = 1e-8
 #: orders of the steady residual: the PDE's rates, or its high-order steady residuals
 ORDERS = (2, 4, 6)
+#: a start meets its constraint to this relative error (:meth:`SteadyProblem.meet_constraint`)
+CONSTRAINT_TOL = 1e-13
+CONSTRAINT_ITERATIONS = 60
 #: linear algebra of the Newton steps: banded LU (1-D), sparse LU, ILU-GMRES, or by grid
 METHODS = ("auto", "banded", "sparse", "krylov")
 
@@ -228,6 +232,38 @@ class SteadyProblem:
         x = np.empty((nf + self.complements, self.shape[1]))
         self._work = [x, np.empty(self.shape), np.empty(self.shape)]
 
+    def meet_constraint(self, y: np.ndarray, tol: float = 0.0) -> None:
+        """Shift the constrained field's unknowns uniformly (in place) so that the start
+        holds the constraint: a warm start from another fill then begins with the mass
+        it must have (a Newton step could only put the difference into the field's
+        last cell, whose equation the constraint row replaces, and with steep
+        closures, such as frictional pressure near packing, no pseudo time step
+        contracts from there). A start within ``tol`` (the solve's) is left alone."""
+        if self.cfield < 0:
+            return
+        c, t = self.cfield, self.transforms
+        kinds, scale, upper = t.kinds[c:c + 1], t.scale[c:c + 1], t.upper[c:c + 1]
+        row = np.ascontiguousarray(y[c:c + 1])
+        trial, x, dxdy = np.empty_like(row), np.empty_like(row), np.empty_like(row)
+
+        def excess(shift):
+            np.add(row, shift, out=trial)
+            core.to_x(trial, kinds, scale, upper, x, dxdy)
+            return self.weights @ x[0] - self.target, self.weights @ dxdy[0]
+
+        low, high, shift = -np.inf, np.inf, 0.0
+        for k in range(CONSTRAINT_ITERATIONS):
+            value, slope = excess(shift)
+            if abs(value) <= (tol if k == 0 else CONSTRAINT_TOL) * abs(self.target):
+                break
+            low, high = (shift, high) if value < 0 else (low, shift)
+            shift -= value / slope if slope > 0 else np.sign(value)
+            if not low < shift < high:  # Newton left the bracket: bisect (or widen it)
+                shift = 0.5 * (low + high) if np.isfinite(low + high) else (
+                    high - 1.0 if np.isfinite(high) else low + 1.0)
+        if shift:
+            y[c] = row[0] + shift
+
     def _common(self):
         t = self.transforms
         return (self.kinds, t.scale, t.upper, self.spec.time_scale, self.cfield, self.weights,
@@ -303,8 +339,12 @@ class SteadyProblem:
         if self.exact_field >= 0 and len(self.grid_shape) != 1:
             msg = "an exact_block is available on 1-D grids only"
             raise ValueError(msg)
+        exact = self.spec.exact_jacobian is not None
+        if exact and method == "banded":
+            msg = "an exact_jacobian needs the sparse path; use method='sparse' or 'krylov'"
+            raise ValueError(msg)
         if method == "auto":
-            return "banded" if len(self.grid_shape) == 1 else "sparse-auto"
+            return "banded" if len(self.grid_shape) == 1 and not exact else "sparse-auto"
         return method
 
     def worst(self) -> tuple[str, int]:
@@ -428,6 +468,7 @@ def solve_steady(
             if better is not None:
                 y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
+    prob.meet_constraint(y, tol)
     status, iterations, jacobians, norm, floor, history, seconds = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
         local=local_dtau, method=method)
