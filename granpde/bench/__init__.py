@@ -49,7 +49,7 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
         suite: run the hard-case suite too (default: only in the full report).
         planner: run the planner's benchmark too (default: only in the full report).
         robustness: run the robustness sample too (default: only in the full report;
-            about 30 minutes on 2 cores).
+            about 8 minutes on 2 cores: 80 of its scenes took 94 s).
 
     Returns:
         The written files by kind.
