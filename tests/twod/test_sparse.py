@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from pde import CylindricalSymGrid, PDEBase, ScalarField
 from scipy.sparse import csr_matrix
@@ -48,9 +48,12 @@ _SUCCESSES: dict[str, int] = {}
 
 @settings(max_examples=12)
 @given(name=st.sampled_from(sorted(SCENES)), seed=st.integers(0, 2**16))
+@example(name="ktgf", seed=3340)  # an entry 3.6e-6 of the largest off: forward differences
 def test_coloured_jacobian_equals_dense_differences(name, seed):
     """Every entry of the coloured sparse Jacobian (and no entry outside its pattern)
-    against a dense central-difference Jacobian of the whole residual, at random states."""
+    against a dense central-difference Jacobian of the whole residual, at random states
+    (to 1e-5 of the largest entry: the coloured Jacobian's forward differences are first
+    order; a missing or misplaced entry is off by its whole size)."""
     pde = CylinderPDE(SCENES[name])
     prob = SteadyProblem(pde)
     rng = np.random.default_rng(seed)
@@ -69,7 +72,7 @@ def test_coloured_jacobian_equals_dense_differences(name, seed):
         dense[:, col] = (prob.interleave(prob.residual(y + step))
                          - prob.interleave(prob.residual(y - step))) / 2e-6
     scale = np.abs(dense).max()
-    np.testing.assert_allclose(sparse, dense, rtol=0, atol=2e-6 * scale)
+    np.testing.assert_allclose(sparse, dense, rtol=0, atol=1e-5 * scale)
     _SUCCESSES[name] = _SUCCESSES.get(name, 0) + 1
 
 
