@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from granpde.analysis import split_bottom as sb
@@ -15,9 +15,10 @@ R = np.linspace(0.065, 0.105, 160)
 @settings(max_examples=40, deadline=None)
 @given(centre=st.floats(0.075, 0.095), width=st.floats(2e-4, 8e-3),
        noise=st.floats(0.0, 1e-3), seed=st.integers(0, 2**16))
+@example(centre=0.083984375, width=0.0008849869399175726, noise=0.0, seed=0)  # rms 1.2e-9
 def test_erf_fit_recovers_centre_and_width(centre, width, noise, seed):
     """An erf profile with noise: the fit returns its centre and width within a few of its
-    own standard errors (and exactly without noise)."""
+    own standard errors (and to the fit's tolerance without noise: its rms then ~1e-9)."""
     rng = np.random.default_rng(seed)
     ratio = 0.5 + 0.5 * sb.erf((R - centre) / width) + noise * rng.standard_normal(R.size)
     fit = sb.erf_fit(R, ratio)
@@ -27,7 +28,7 @@ def test_erf_fit_recovers_centre_and_width(centre, width, noise, seed):
     else:
         assert abs(fit.centre - centre) < 6 * fit.centre_error + 1e-9
         assert abs(fit.width - width) < 6 * fit.width_error + 1e-9 * width
-    assert fit.rms <= 2 * noise + 1e-9
+    assert fit.rms <= 2 * noise + 1e-8
 
 
 def test_the_ten_ninety_width_of_an_erf_is_its_constant():
