@@ -24,29 +24,31 @@ def sweep(
     values: Sequence[float],
     *,
     initial=None,
+    start: float | None = None,
     max_halvings: int = 6,
     geometric: bool = True,
     **options,
 ) -> list[tuple[float, SteadyResult]]:
-    """Steady states of ``make_pde(value)`` for each value, each warm-started from the last.
+    """Steady states of ``make_pde(value)`` for each value, each warm-started from the last
+    (its solver unknowns, which keep packing gaps that field values round away).
 
-    When a step fails, intermediate values are inserted (geometric or
-    arithmetic midpoints) up to ``max_halvings`` times before giving up.
+    ``initial``: a state or :class:`SteadyResult` to start from, the solution at the
+    value ``start`` (which lets the first step be halved too). When a step fails,
+    intermediate values are inserted (geometric or arithmetic midpoints) up to
+    ``max_halvings`` times before giving up.
 
     Raises:
         SteadyStateError: if a value cannot be reached.
     """
     results: list[tuple[float, SteadyResult]] = []
-    state, last = initial, None
+    state, last = initial, start
     for target in values:
         pending, halvings = [target], 0
         while pending:
             value = pending[-1]
             pde = make_pde(value)
-            start = None if state is None else _transfer(pde, state)
             try:
-                res = solve_steady(pde, start, **({"dtau": WARM_DTAU} if start is not None
-                                                  else {}) | options)
+                res = solve_steady(pde, **_warm(pde, state, options))
             except SteadyStateError:
                 if last is None or halvings >= max_halvings:
                     raise
@@ -56,9 +58,23 @@ def sweep(
                 pending.append(float(mid))
                 continue
             pending.pop()
-            state, last = res.state, value
+            state, last = res, value
         results.append((target, res))
     return results
+
+
+def _warm(pde, previous, options: dict) -> dict:
+    """solve_steady's arguments for a warm start from ``previous`` (None: a cold start; a
+    SteadyResult: its unknowns where the grid is the same; else a state)."""
+    if previous is None:
+        return dict(options)
+    warm = {"dtau": WARM_DTAU, **options}
+    unknowns = getattr(previous, "unknowns", None)
+    if unknowns is not None and unknowns.shape == previous.problem.shape and \
+            unknowns.shape[1] == pde.grid.shape[0]:
+        return {**warm, "unknowns": unknowns, "improve": options.get("improve", False)}
+    state = previous.state if isinstance(previous, SteadyResult) else previous
+    return {**warm, "state": _transfer(pde, state)}
 
 
 def homotopy(make_pde: Callable[[float], object], start: float, target: float, *,
@@ -79,7 +95,8 @@ def homotopy(make_pde: Callable[[float], object], start: float, target: float, *
 
 
 def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
-           first: Callable[[int], SteadyResult] | None = None, **options) -> SteadyResult:
+           first: Callable[[int], SteadyResult] | None = None, finer_first: bool = True,
+           **options) -> SteadyResult:
     """Steady state on ``cells`` cells by grid sequencing.
 
     Solves on the coarsest grid of ``cells, cells/2, ...`` with at least
@@ -89,7 +106,8 @@ def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
     guess stays admissible). Pseudo-time steps on coarse grids are cheap, and
     on each finer grid only a few Newton steps remain. A finer grid whose
     warm start fails is solved by ``first`` instead, and so is the next grid
-    when the coarsest fails. The result's iterations,
+    when the coarsest fails (``finer_first=False``: a failure on the coarsest grid is
+    final). The result's iterations,
     seconds and Jacobian count add up all grids; its ``levels`` are the
     coarser solutions (for Richardson extrapolation).
     """
@@ -105,7 +123,7 @@ def refine(make_pde: Callable[[int], object], cells: int, *, coarsest: int = 32,
             stages = [cold(levels[0])]
             break
         except SteadyStateError:
-            if len(levels) == 1:
+            if len(levels) == 1 or not finer_first:
                 raise
             levels = levels[1:]
     for n in levels[1:]:
@@ -144,6 +162,7 @@ def combined(stages: list[SteadyResult]) -> SteadyResult:
         stalled=final.stalled,
         unknowns=final.unknowns,
         problem=final.problem,
+        floor=final.floor,
     )
 
 
