@@ -123,8 +123,8 @@ def test_nonlocal_split_bottom_example_solves(tmp_path, capsys):
 
     example = Path(__file__).parents[2] / "gallery" / "scenes" / "split_bottom_nonlocal.toml"
     coarse = tmp_path / "coarse.toml"
-    coarse.write_text(example.read_text().replace("cells_r = 64", "cells_r = 16")
-                      .replace("cells_z = 32", "cells_z = 8"))
+    coarse.write_text(example.read_text().replace("cells_r = 32", "cells_r = 16")
+                      .replace("cells_z = 16", "cells_z = 8"))
     out = tmp_path / "out.json"
     assert main(["solve", str(coarse), "--json", str(out)]) == 0
     assert "split_bottom, nonlocal model, 16 x 8 cells" in capsys.readouterr().out
