@@ -16,6 +16,7 @@ R = np.linspace(0.065, 0.105, 160)
 @given(centre=st.floats(0.075, 0.095), width=st.floats(2e-4, 8e-3),
        noise=st.floats(0.0, 1e-3), seed=st.integers(0, 2**16))
 @example(centre=0.083984375, width=0.0008849869399175726, noise=0.0, seed=0)  # rms 1.2e-9
+@example(centre=0.083984375, width=0.0008849869399175726, noise=1e-11, seed=0)
 def test_erf_fit_recovers_centre_and_width(centre, width, noise, seed):
     """An erf profile with noise: the fit returns its centre and width within a few of its
     own standard errors (and to the fit's tolerance without noise: its rms then ~1e-9)."""
@@ -27,7 +28,7 @@ def test_erf_fit_recovers_centre_and_width(centre, width, noise, seed):
         assert fit.width == pytest.approx(width, rel=1e-6)
     else:
         assert abs(fit.centre - centre) < 6 * fit.centre_error + 1e-9
-        assert abs(fit.width - width) < 6 * fit.width_error + 1e-9 * width
+        assert abs(fit.width - width) < 6 * fit.width_error + 1e-6 * width  # fit tolerance
     assert fit.rms <= 2 * noise + 1e-8
 
 
