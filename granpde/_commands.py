@@ -316,6 +316,8 @@ def cmd_compare(args) -> int:
     from .analysis.comparison import ComparisonSetup, run_comparison
     from .analysis.report import summary_text, write_report
 
+    if args.scene == "split_bottom":
+        return _compare_split_bottom(args)
     _output.prepare_folder(args.out)
     setup = ComparisonSetup.quick() if args.quick else ComparisonSetup()
     g = setup.describe()
@@ -325,6 +327,28 @@ def cmd_compare(args) -> int:
           f"{setup.cells} cells", flush=True)
     result = run_comparison(setup, progress=not args.no_progress, stores=args.out / "sweeps",
                             resume=args.resume)
+    print(summary_text(result))
+    for path in write_report(result, args.out):
+        print(f"wrote {path}")
+    return 0
+
+
+def _compare_split_bottom(args) -> int:
+    """``granpde compare --scene split_bottom``: every family in Fenistein's split-bottom
+    cell at the reference fills (:mod:`granpde.analysis.split_bottom_comparison`)."""
+    from .analysis.split_bottom_comparison import SplitBottomSetup, run_split_bottom
+    from .analysis.split_bottom_report import summary_text, write_report
+
+    if args.resume:
+        msg = "--resume finishes the sweep stores of the Couette comparison only"
+        raise io.SceneError(msg)
+    _output.prepare_folder(args.out)
+    setup = SplitBottomSetup.quick() if args.quick else SplitBottomSetup()
+    print(f"split-bottom comparison: {', '.join(setup.families)} at fills "
+          f"{', '.join(f'{1e3 * h:g}' for h in setup.fills)} mm, {setup.cells_r} x "
+          f"{setup.cells_z} cells, Omega x {', '.join(f'{f:g}' for f in setup.rate_factors)} "
+          f"at {1e3 * setup.rate_fill:g} mm", flush=True)
+    result = run_split_bottom(setup, progress=not args.no_progress)
     print(summary_text(result))
     for path in write_report(result, args.out):
         print(f"wrote {path}")
@@ -399,10 +423,14 @@ def build_parser() -> argparse.ArgumentParser:
                       help="the whole schema as reStructuredText tables")
     info.set_defaults(func=cmd_schema)
     compare = sub.add_parser("compare", help="the paper's comparison of the model families in "
-                             "a Couette cell (figures, CSV, JSON)")
+                             "a Couette cell or a split-bottom cell (figures, CSV, JSON)")
     compare.add_argument("--out", type=Path, default=Path("granpde-output"),
                          help="output folder (default: granpde-output)")
-    compare.add_argument("--quick", action="store_true", help="4 speeds, 60 cells")
+    compare.add_argument("--scene", choices=("couette", "split_bottom"), default="couette",
+                         help="couette (default): the Couette cell; split_bottom: every "
+                         "family in Fenistein's split-bottom cell at the reference fills")
+    compare.add_argument("--quick", action="store_true", help="4 speeds, 60 cells (split "
+                         "bottom: mu_i and ktgf_friction, 3 fills, 16 x 8 cells)")
     compare.add_argument("--resume", action="store_true",
                          help="finish the sweep stores of an earlier run in OUT/sweeps (with "
                          "the same options) instead of solving anew; a finished run is "

@@ -28,7 +28,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .analysis.regimes import (
+from ..analysis.regimes import (
     as_profile,
     decay_length,
     fluctuation_exponent,
