@@ -40,14 +40,16 @@ class SplitBottomSetup:
     Fenistein and van Hecke's cell (radii 65, 105 mm, split at 85 mm, d = 0.3 mm,
     Omega = 0.16 rad/s, fills 10 to 50 mm), every family with its default parameters,
     on ``cells_r`` x ``cells_z`` cells (the radial cell is 40 mm / cells_r: 4.2 d at 32
-    cells, so a local band narrower than that is set by the grid). The rate-dependence
-    panel solves ``rate_fill`` at Omega times each of ``rate_factors``.
+    cells, so a local band narrower than a few cells is set by the grid). 32 x 16 keeps the
+    whole comparison near a minute on two shared cores (measured: README, "The split-bottom
+    comparison"). The rate-dependence panel solves ``rate_fill`` at Omega times each of
+    ``rate_factors``.
     """
 
     families: tuple[str, ...] = FAMILIES
     fills: tuple[float, ...] = (0.010, 0.020, 0.030, 0.040, 0.050)
-    cells_r: int = 48
-    cells_z: int = 24
+    cells_r: int = 32
+    cells_z: int = 16
     omega: float = 0.16
     rate_fill: float = 0.030
     rate_factors: tuple[float, ...] = (10.0, 0.1)
@@ -162,8 +164,8 @@ class SplitBottomResult:
 def _solve(setup: SplitBottomSetup, family: str, fill: float, factor: float,
            warm) -> FillResult:
     """One solve: warm from ``warm`` if given, cold where that fails; a failure kept."""
-    from .cylinder import solve_cylinder
     from ..solvers.steady import SteadyStateError
+    from .cylinder import solve_cylinder
 
     scene = setup.scene(family, fill, factor)
     out = FillResult(family, fill, factor, setup.omega * factor)

@@ -39,14 +39,19 @@ def _geometry(result: SplitBottomResult) -> dict:
 def _failed_note(ax, items) -> None:
     failed = [x for x in items if x.failure is not None]
     if failed:
-        text = "no solution: " + ", ".join(
-            f"h = {MM * x.fill:g} mm" + ("" if x.factor == 1 else f" (Omega x {x.factor:g})")
+        text = "no solution:\n" + "\n".join(
+            f"h = {MM * x.fill:g} mm" + ("" if x.factor == 1 else f", Omega x {x.factor:g}")
             for x in failed)
-        ax.text(0.02, 0.98, text, transform=ax.transAxes, va="top", fontsize=7, color="red",
-                wrap=True)
+        ax.text(0.03, 0.97, text, transform=ax.transAxes, va="top", fontsize=7, color="red")
+
+
+def _legend(ax) -> None:
+    if ax.get_legend_handles_labels()[0]:  # a family without a solution has no lines
+        ax.legend(fontsize=7, loc="lower right")
 
 
 def _marks(ax, g: dict) -> None:
+    ax.set_xlim(MM * g["r_inner"], MM * g["r_outer"])
     for r, name in ((g["r_inner"], "$R_i$"), (g["r_split"], "$R_s$")):
         ax.axvline(MM * r, color="0.6", lw=0.8, ls=":")
         ax.text(MM * r, 0.5, f" {name}", ha="left", va="center", fontsize=7, color="0.4",
@@ -76,7 +81,7 @@ def plot_surface_profiles(result: SplitBottomResult, path) -> None:
         _failed_note(ax, fam.fills)
         ax.set(title=LABELS[fam.family], xlabel="r [mm]", ylabel=r"$\omega/\Omega$ at the surface",
                ylim=(-0.05, 1.05))
-        ax.legend(fontsize=7, loc="lower right")
+        _legend(ax)
     ax = axes[-1]
     lam = np.linspace(-3, 3, 200)
     ax.plot(lam, 0.5 + 0.5 * erf(lam), color="k", lw=2, alpha=0.3,
@@ -87,7 +92,8 @@ def plot_surface_profiles(result: SplitBottomResult, path) -> None:
             if band["clear"] and np.isfinite(band["centre"]):
                 ax.plot((x.solution.r - band["centre"]) / band["width"], x.ratio[:, -1], ".",
                         ms=3, color=COLOURS[fam.family])
-        ax.plot([], [], ".", color=COLOURS[fam.family], label=LABELS[fam.family])
+        if fam.bands:
+            ax.plot([], [], ".", color=COLOURS[fam.family], label=LABELS[fam.family])
     ax.set(title="collapse (fills clear of the inner cylinder)",
            xlabel=r"$\lambda = (r - R_c)/W$", ylabel=r"$\omega/\Omega$", xlim=(-3, 3))
     ax.legend(fontsize=7)
@@ -118,6 +124,9 @@ def plot_centre_width(result: SplitBottomResult, path, local_centres=None) -> No
     widths = []
     for fam in result.families.values():
         colour = COLOURS[fam.family]
+        if not fam.bands:
+            left.plot([], [], color=colour, label=f"{LABELS[fam.family]}: no solution")
+            continue
         clear = np.array([fam.bands.get(h, {}).get("clear", False) for h in fills])
         rc = _series(fam, fills, "crossing")
         left.plot(MM * fills, MM * rc, "-", color=colour, label=LABELS[fam.family])
@@ -144,7 +153,7 @@ def plot_centre_width(result: SplitBottomResult, path, local_centres=None) -> No
                    label=f"recollected [M]: {guide.law} (slope only)")
     right.set(xscale="log", yscale="log", xlabel="fill h [mm]", ylabel="W [mm] (erf fit)",
               title="zone width (fills clear of the inner cylinder)")
-    right.legend(fontsize=7)
+    right.legend(fontsize=7, loc="lower right")
     _save(fig, path)
 
 
@@ -164,6 +173,7 @@ def plot_band(result: SplitBottomResult, path) -> None:
                ylabel="z [mm]")
         if x is None:
             _failed_note(ax, [y for y in fam.fills if y.fill == fill])
+            ax.set(xlim=(MM * g["r_inner"], MM * g["r_outer"]), ylim=(0, MM * fill))
             continue
         r, z, ratio = x.solution.r, x.solution.z, x.ratio
         mesh = ax.pcolormesh(MM * r, MM * z, ratio.T, vmin=0, vmax=1, cmap="RdBu_r",
@@ -198,7 +208,7 @@ def plot_rate(result: SplitBottomResult, path) -> None:
                                         if y.fill == result.setup.rate_fill]])
         ax.set(title=f"{LABELS[fam.family]}: {worst}", xlabel="r [mm]",
                ylabel=r"$\omega/\Omega$ at the surface", ylim=(-0.05, 1.05))
-        ax.legend(fontsize=7, loc="lower right")
+        _legend(ax)
     fig.suptitle(f"rate dependence at h = {MM * result.setup.rate_fill:g} mm "
                  f"(Omega = {result.setup.omega:g} rad/s)", fontsize=10)
     _save(fig, path)

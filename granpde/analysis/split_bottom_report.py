@@ -18,6 +18,7 @@ from pathlib import Path
 from .._output import atomic_open, prepare_folder, write_text
 from ..experiments import split_bottom as facts
 from ..io import write_json
+from .report import _cell as _couette_cell
 from .split_bottom_comparison import SplitBottomResult
 from .split_bottom_figures import plot_band, plot_centre_width, plot_rate, plot_surface_profiles
 
@@ -77,13 +78,8 @@ def summary_rows(result: SplitBottomResult) -> list[dict]:
 
 
 def _cell(value) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, float):
-        return "-" if not math.isfinite(value) else f"{value:.3g}"
-    return str(value)
+    """A table cell as :mod:`granpde.analysis.report` writes it, NaN as "-"."""
+    return _couette_cell(_number(value))
 
 
 def _write_bands(out, result: SplitBottomResult) -> None:

@@ -34,7 +34,8 @@ def _erf(centre, width):
 def test_facts_carry_citations_and_verified_tags_and_the_laws_are_guides_only():
     assert [f.number for f in facts.FACTS] == [1, 2, 3, 4, 5]
     for fact in facts.FACTS:
-        assert fact.provenance == "[V-page]" and "Fenistein" in fact.citation
+        assert fact.provenance == "[V-page]"
+        assert "Fenistein" in fact.citation
     assert {g.provenance for g in facts.GUIDES} == {"[M]"}
     assert all("recollected" in g.note for g in facts.GUIDES)
     # the 5/2 law: R_c = R_s at h = 0 and R_c = 0 at h = R_s
@@ -48,10 +49,13 @@ def test_band_numbers_recover_a_drawn_erf_zone_and_flag_a_band_at_the_inner_cyli
     assert band["width"] == pytest.approx(0.004, rel=1e-6)
     assert band["crossing"] == pytest.approx(0.08, abs=(R[1] - R[0]) ** 2 / 0.004)
     assert band["zone_10_90"] == pytest.approx(2 * 0.906194 * 0.004, rel=0.02)
-    assert band["clear"] and band["rms"] < 1e-6
+    assert band["clear"]
+    assert band["rms"] < 1e-6
     assert not band_numbers(R, _erf(0.064, 0.004), D)["clear"]
     flat = band_numbers(R, np.ones_like(R), D)  # no zone: no fit, a reason, never clear
-    assert math.isnan(flat["width"]) and flat["fit_error"] and not flat["clear"]
+    assert math.isnan(flat["width"])
+    assert flat["fit_error"]
+    assert not flat["clear"]
 
 
 def test_erf_collapse_separates_erf_profiles_from_linear_ramps():
@@ -61,17 +65,21 @@ def test_erf_collapse_separates_erf_profiles_from_linear_ramps():
              for c in (0.08, 0.085)]
     assert facts.check_erf_collapse(erfs, (True,) * 3).answer == "yes"
     verdict = facts.check_erf_collapse(ramps, (True, True))
-    assert verdict.answer == "no" and verdict.value > 0.02 and verdict.reason
+    assert verdict.answer == "no"
+    assert verdict.value > 0.02
+    assert verdict.reason
     assert facts.check_erf_collapse([0.001, 0.5], (True, False)).answer == "not decided"
 
 
 def test_inward_shift_needs_every_step_inward_by_more_than_a_cell():
     centres = [0.084, 0.082, 0.079, 0.074, 0.067]
     yes = facts.check_inward_shift(FILLS, centres, CLEAR, cell=1e-3)
-    assert yes.answer == "yes" and yes.value == pytest.approx(-0.002)
+    assert yes.answer == "yes"
+    assert yes.value == pytest.approx(-0.002)
     assert facts.check_inward_shift(FILLS, centres, CLEAR, cell=2.5e-3).answer == "no"
     outward = facts.check_inward_shift(FILLS, [0.084, 0.082, 0.083, 0.074, 0.067], CLEAR)
-    assert outward.answer == "no" and outward.value == pytest.approx(0.001)
+    assert outward.answer == "no"
+    assert outward.value == pytest.approx(0.001)
     # once at the inner cylinder the band stops: the steps from there are not judged
     stuck = facts.check_inward_shift(FILLS, [0.084, 0.080, 0.070, 0.066, 0.066],
                                      (True, True, True, False, False))
@@ -91,19 +99,23 @@ def test_widening_is_decided_by_the_fitted_exponent(alpha, answer):
 
 def test_widening_refuses_a_non_monotone_width_and_too_few_fills():
     bumpy = facts.check_widening(FILLS, [1.0, 2.0, 1.5, 2.5, 3.0], CLEAR)
-    assert bumpy.answer == "no" and "every step" in bumpy.reason
+    assert bumpy.answer == "no"
+    assert "every step" in bumpy.reason
     few = facts.check_widening(FILLS, [1.0, 2.0, 3.0, 4.0, 5.0], (True,) + (False,) * 4)
-    assert few.answer == "not decided" and few.value is None
+    assert few.answer == "not decided"
+    assert few.value is None
 
 
 def test_rate_independence_and_wide_zones_verdicts():
     assert facts.check_rate_independence([0.01, 0.04]).answer == "yes"
     no = facts.check_rate_independence([0.01, 0.2])
-    assert no.answer == "no" and no.value == pytest.approx(0.2)
+    assert no.answer == "no"
+    assert no.value == pytest.approx(0.2)
     assert facts.check_rate_independence([math.nan]).answer == "not decided"
     assert facts.check_wide_zones([60 * D], [110 * D], (True,), D).answer == "yes"
     between = facts.check_wide_zones([40 * D], [72 * D], (True,), D)
-    assert between.answer == "not decided" and between.value == pytest.approx(40)
+    assert between.answer == "not decided"
+    assert between.value == pytest.approx(40)
     assert facts.check_wide_zones([20 * D], [36 * D], (True,), D).answer == "no"
     # a band cut by the inner cylinder has no full width
     assert facts.check_wide_zones([90 * D], [160 * D], (False,), D).answer == "not decided"
@@ -138,7 +150,8 @@ def test_a_failed_solve_is_kept_listed_and_noted_in_the_verdicts(monkeypatch, tm
     assert "cold start" in fam.failures[0].failure.message
     assert [x.solution is not None for x in fam.fills] == [True, True, False]
     text = summary_text(result)
-    assert "failed solves: 1" in text and "drawn for the test" in text
+    assert "failed solves: 1" in text
+    assert "drawn for the test" in text
     assert "h = 50 mm" in text
     write_report(result, tmp_path)
     data = json.loads((tmp_path / "summary.json").read_text())
@@ -164,7 +177,8 @@ def test_the_command_writes_its_files(tmp_path, capsys, monkeypatch):
     # mu(I) puts its band where the local limit does: inward with h (fact 2)
     assert data["families"]["mu_i"]["verdicts"]["inward_shift"]["answer"] == "yes"
     printed = capsys.readouterr().out
-    assert "experimental facts" in printed and (out / "summary.txt").read_text() in printed
+    assert "experimental facts" in printed
+    assert (out / "summary.txt").read_text() in printed
 
 
 @pytest.mark.parametrize("argv", [["--scene", "bowlish"], ["--scene", "split_bottom",
@@ -176,4 +190,5 @@ def test_bad_input_exits_2_with_one_line(argv, tmp_path, capsys):
         status = stop.code
     assert status == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("granpde:")
+    assert err.count("\n") == 1
+    assert err.startswith("granpde:")
