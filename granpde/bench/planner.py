@@ -4,15 +4,17 @@ cheapest choice an exhaustive search finds, and the default solve.
 For every scene of :mod:`.planner_catalogue` and every tolerance of :data:`RTOLS`:
 
 * **planned**: ``granpde.plan(scene, rtol).solve()``, timed whole (planning, solves,
-  estimate, proofs, re-solves; median of ``repeats`` runs); its true error against the
+  estimate, proofs, re-solves; the median CPU time of at least ``repeats`` runs, more
+  for millisecond solves: :func:`side_by_side`); its true error against the
   scene's reference (stress and profiles, :mod:`granpde.planner.errors`), its estimate
   and whether the estimate bounds the true error;
 * **oracle**: the cheapest candidate the planner could have picked -- order 2, 4 or 6 (the
   high orders without friction), 32 to the largest cells, with any subset of the
   reductions the criteria propose -- whose true error meets the tolerance, each candidate
-  timed as one plain :func:`~granpde.analysis.couette.solve_couette` (median of
-  ``repeats`` after one untimed call, as every time here; the error and time of every
-  candidate are in the JSON);
+  timed as one plain :func:`~granpde.analysis.couette.solve_couette` (the median CPU
+  time of :func:`_timed`); the planned solve and the oracle are then timed again in
+  turn, round after round (:func:`side_by_side`), for their ratio; the error and time of
+  every candidate are in the JSON;
 * **default**: ``solve_couette(scene)`` (second order, 128 cells, every term), its true
   error e_d, and the planned solve at rtol = e_d (clamped to the planner's range): the
   speed-up at equal error;
@@ -28,6 +30,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import time
 from pathlib import Path
 
@@ -47,32 +50,48 @@ from . import planner_catalogue as catalogue
 RTOLS = (1e-2, 1e-4, 1e-6)
 
 
+#: the clock of every time here: the CPU time of this process, which the other work on a
+#: shared machine does not add to (its wall time did: a 0.8 ms solve read 10 ms in one run)
+clock = time.process_time
+#: a function is timed until it has run this many CPU seconds in all, or ...
+MIN_TOTAL = 0.1
+#: ... this many runs (millisecond solves get many runs, a median of many)
+MAX_RUNS = 31
+
+
 def _timed(func, repeats: int):
-    """Median wall time of ``repeats`` calls after one untimed call (loading a new scene
-    structure's kernels, caches), and the last result."""
+    """Median CPU time of runs of ``func`` after one untimed call (loading a new scene
+    structure's kernels, caches), and the last result: at least ``repeats`` runs (one
+    where a run takes longer than a second), more while they total below
+    :data:`MIN_TOTAL`, at most :data:`MAX_RUNS`."""
     out = func()
-    times = []
-    for _ in range(max(1, repeats)):
-        start = time.perf_counter()
+    times: list[float] = []
+    while len(times) < MAX_RUNS:
+        start = clock()
         out = func()
-        times.append(time.perf_counter() - start)
-        if times[-1] > 1.0:
+        times.append(clock() - start)
+        if times[-1] > 1.0 or (len(times) >= max(1, repeats) and sum(times) >= MIN_TOTAL):
             break
     return float(np.median(times)), out
 
 
 def side_by_side(funcs, repeats: int) -> list[float]:
-    """Median wall times of ``funcs`` run in turn ``repeats`` times (after one untimed
-    round): a ratio of two of them sees the same load on a shared machine."""
+    """Median CPU times of ``funcs`` run in turn (after one untimed round), round after
+    round, as many as :func:`_timed` gives each: a ratio of two of them sees the
+    same state of a shared machine (its caches, its clock)."""
     for func in funcs:
         func()
     times = [[] for _ in funcs]
-    for _ in range(max(1, repeats)):
+    while True:
         for func, out in zip(funcs, times, strict=True):
-            start = time.perf_counter()
+            start = clock()
             func()
-            out.append(time.perf_counter() - start)
-    return [float(np.median(t)) for t in times]
+            out.append(clock() - start)
+        rounds = len(times[0])
+        slow = max(t[-1] for t in times) > 1.0
+        if rounds >= MAX_RUNS or (rounds >= max(1, repeats) and (
+                slow or min(sum(t) for t in times) >= MIN_TOTAL)):
+            return [float(np.median(t)) for t in times]
 
 
 def true_error(sol, ref: catalogue.Reference) -> dict:
@@ -314,7 +333,8 @@ def run(quick: bool = False, repeats: int = 5, log=print, measure: bool = True) 
     cells = planner_cells.run(quick, repeats, log)
     return {"machine": info, "quick": quick, "repeats": repeats, "cost_model": model.as_dict(),
             "scenes": scenes, "summary": summary(scenes), "cells": cells,
-            "seconds": time.perf_counter() - start}
+            "seconds": time.perf_counter() - start, "load_end": list(os.getloadavg()),
+            "clock": "process_time", "min_total": MIN_TOTAL, "max_runs": MAX_RUNS}
 
 
 def _e(value) -> str:
@@ -327,8 +347,15 @@ def markdown(report: dict) -> str:
     s = report["summary"]
     missed = ", ".join(f"{m['scene']} at {m['rtol']:g}" for m in s["misses"]) or "none"
     lines = ["# Planned solves", "",
-             f"Machine: {machine.describe(report['machine'])}; medians of "
-             f"{report['repeats']} runs; {report['seconds']:.0f} s in all.", "",
+             f"Machine: {machine.describe(report['machine'])}"
+             + (f", at the end {tuple(round(x, 2) for x in report['load_end'])}"
+                if report.get("load_end") else "")
+             + f"; {report['seconds']:.0f} s in all. Times: CPU time of the process "
+             f"(time.process_time: the other work on the shared machine does not add to it), "
+             f"medians of at least {report['repeats']} runs, more for millisecond solves (up "
+             f"to {MAX_RUNS}, until {MIN_TOTAL:g} s in all); the planned solve, the oracle and "
+             "the plan's choice as one plain solve are timed in turn, round after round.",
+             "",
              "Error: the larger of the relative error of the inner-wall shear stress and the "
              "max-norm of the profiles (u, T, nu) relative to their scales, against the "
              "scene's reference. *est*: the planned result's own estimate (stress / "

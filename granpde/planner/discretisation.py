@@ -3,7 +3,8 @@ r"""The discretisation of a plan: the cheapest (order, cells) predicted to meet 
 **A priori error model.** The second-order error of a Couette cell on 32 cells,
 :math:`E`, scales like the square of the grid spacing over the conduction length,
 :math:`E \approx C_E(\lambda/32)^2` with :math:`\lambda = W/\ell` (:data:`PRIOR`), less
-in nearly planar cells (:func:`curvature`). What a plan must meet is the estimate its
+in nearly planar cells (:func:`curvature`); the high orders' is larger next to a wall
+held colder than the sheared bulk (:func:`cold_wall`). What a plan must meet is the estimate its
 first rung will report (:mod:`granpde.planner.errors`), and that follows
 :math:`\hat e_p(N) = K_p E^{\alpha_p}(32/N)^p` (:data:`ERROR_MODEL`), with E the
 estimate of a second-order pilot on 16 and 32 cells. The constants are least-squares fits
@@ -27,7 +28,7 @@ from dataclasses import dataclass
 from ..scenes.couette import MAX_CELLS, Couette
 from ..schema.limits import MAX_CELLS_HIGH_ORDER
 from .cost import CostModel
-from .groups import conduction_length, reference_fraction
+from .groups import conduction_length, reference_fraction, shear_temperature
 
 #: order -> (K_p, alpha_p) of the estimate K_p E^alpha_p (32 / N)^p of a first rung
 #: (:func:`granpde.bench.planner.calibrate` on the catalogue, medians)
@@ -39,6 +40,12 @@ PRIOR = 0.35
 #: the measured level was 0.023 (lambda/32)^2 at W / r_i = 1e-3 and 0.007 at 4e-3 against
 #: a median of 0.33 in the curved cells
 CURVED = 0.4
+#: exponent of the cold-wall factor (T_s / T_w)^COLD_WALL on the high orders' level
+#: (:func:`cold_wall`): the levels the fourth- and sixth-order estimates on 64 and 128
+#: cells imply with walls at T_w = 1e-3, 1e-2, 3e-2 and 0.1 m^2/s^2 (the base cell, one
+#: or both walls held; T_s = 8.6e-3) were 28 to 55, 1.0 to 2.6, <= 0.6 and <= 0.2 times
+#: the a priori one, at T_s / T_w = 8.6, 0.86, 0.29 and 0.086
+COLD_WALL = 2.0
 #: cells per conduction length of the coarsest grid of a planned sequence
 CELLS_PER_LENGTH = 1.5
 #: the smallest grid of a plan (its estimate needs half of it) and the largest of each order
@@ -74,6 +81,19 @@ def curvature(scene: Couette) -> float:
     return math.sqrt(min(1.0, scene.gap / scene.r_inner / CURVED)) if plain else 1.0
 
 
+def cold_wall(scene: Couette) -> float:
+    """T_s / T_w of the coldest wall held at a temperature T_w below that of homogeneous
+    shear, T_s (:func:`~granpde.planner.groups.shear_temperature` at the reference
+    fraction); 1 without one. Such a wall pins T far below the bulk's, and T, and nu with
+    it, turn within a conduction length of it: the high orders' error grows like the ratio
+    squared (:data:`COLD_WALL`; the second order's did not) and the coarsest grid must
+    resolve the layer (:func:`coarsest`)."""
+    held = [w.value for w in (scene.inner, scene.outer) if w.temperature == "fixed"]
+    if not held:
+        return 1.0
+    return max(1.0, shear_temperature(scene, reference_fraction(scene)) / min(held))
+
+
 def level(scene: Couette) -> float:
     """The predicted second-order error on 32 cells, C_E (lambda / 32)^2 times the
     :func:`curvature` share."""
@@ -83,9 +103,12 @@ def level(scene: Couette) -> float:
 def coarsest(scene: Couette) -> int:
     """The coarsest grid of a planned sequence: the first of 16, 32, ... with at least
     :data:`CELLS_PER_LENGTH` cells per conduction length (a grid coarser than that may
-    not solve at all: a 40 d gap's 16 cells of 2.5 d each did not)."""
+    not solve at all: a 40 d gap's 16 cells of 2.5 d each did not), the conduction
+    lengths counted times sqrt(:func:`cold_wall`) (16 cells of the cell whose walls are held
+    at T_s / 8.6 left an error of 0.8)."""
     cells = FIRST_CELLS // 2
-    while cells / resolution(scene) < CELLS_PER_LENGTH and cells < LARGEST[2] // 4:
+    layers = resolution(scene) * math.sqrt(cold_wall(scene))
+    while cells / layers < CELLS_PER_LENGTH and cells < LARGEST[2] // 4:
         cells *= 2
     return cells
 
@@ -104,12 +127,14 @@ def candidates(scene: Couette, cost: CostModel, *, proofs: int = 0,
     (``proofs`` reductions to prove after the solve)."""
     friction = scene.model.has_friction
     lv = level(scene) if level_ is None else level_
+    wall = cold_wall(scene) ** COLD_WALL
     out = []
     for order in (2,) if friction else (2, 4, 6):
         cells = first
+        high = lv if order == 2 else lv * wall
         while cells <= LARGEST[order]:
             seconds = cost.first(order, cells, friction) + proofs * cost.proof(cells)
-            out.append(Candidate(order, cells, predicted(order, cells, lv), seconds))
+            out.append(Candidate(order, cells, predicted(order, cells, high), seconds))
             cells *= 2
     return out
 

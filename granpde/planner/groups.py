@@ -150,6 +150,14 @@ def homogeneous_pressure(scene: Couette, nu) -> np.ndarray:
     return bagnold * c["F_mu"] * c["F_p"] / c["F_gamma"] + c["p_f"]
 
 
+def shear_temperature(scene: Couette, nu: float) -> float:
+    """T of homogeneous shear at the mean shear rate and ``nu``, d^2 gamma^2 F_mu / F_gamma
+    [m^2/s^2] (generation = dissipation)."""
+    c = scene.model.coefficients(min(nu, 0.999 * scene.model.nu_max))
+    rate = scene.speed_scale / scene.gap
+    return float((scene.diameter * rate) ** 2 * c["F_mu"] / c["F_gamma"])
+
+
 def conduction_length(scene: Couette, nu: float) -> float:
     """d sqrt(2 F_kappa / F_gamma) at ``nu`` [m] (the decay length of sqrt(T) in the dense
     limit)."""
