@@ -128,6 +128,10 @@ def _solve_planned(scene, rtol: float, options: dict, args) -> Report:
         planned = made.solve(**options)
     except (SteadyStateError, MuICouetteError) as err:
         raise SolverFailure(str(err)) from None
+    from .planner.twod import PlannedCylinder
+
+    if isinstance(planned, PlannedCylinder):  # an (r, z) cell that depends on z
+        return _planned_cylinder_report(planned, args)
     report = _couette_report(planned.solution, options, args)
     report.data["plan"] = planned.to_dict()
     solved = planned.solution.scene.model.family
@@ -191,7 +195,7 @@ def _solve_cylinder(scene, options: dict, args) -> Report:
 
     rtol = options.pop("rtol", None)
     rtol = args.rtol if args.rtol is not None else rtol
-    if rtol is not None:  # uniform in z: its radial cross-section, planned
+    if rtol is not None:  # planned: as its radial cross-section where uniform in z
         return _solve_planned(scene, rtol, options, args)
     if args.explain:
         msg = "--explain explains a planned solve: give --rtol (or [numerics] rtol)"
@@ -200,6 +204,29 @@ def _solve_cylinder(scene, options: dict, args) -> Report:
         sol = solve_cylinder(scene, **options)
     except SteadyStateError as err:
         raise SolverFailure(str(err)) from None
+    return _cylinder_report(sol, args)
+
+
+def _planned_cylinder_report(planned, args) -> Report:
+    """An (r, z) cell planned in (r, z) (:mod:`granpde.planner.twod`): its table and the
+    verdict (``--explain``: the plan and its numbers)."""
+    report = _cylinder_report(planned.solution, args)
+    report.data["plan"] = planned.to_dict()
+    if args.explain:
+        report.lines.append(planned.explain())
+    else:
+        err, shape = planned.error, planned.solution.scene.shape
+        verdict = "met" if planned.met else f"NOT MET: {planned.why}"
+        report.lines.append(
+            f"planned for rtol {planned.plan.rtol:g}: order 2 on {shape[0]} x {shape[1]} "
+            f"cells; estimated error: stress {err.stress:.2g}, profiles {err.profiles:.2g}: "
+            f"{verdict} (--explain: the plan and its numbers)")
+    return report
+
+
+def _cylinder_report(sol, args) -> Report:
+    """The (r, z) solution's table."""
+    scene = sol.scene
     out = sol.to_dict()
     if not np.all(np.isfinite(sol.u_theta)):
         raise SolverFailure("the steady state has non-finite velocities")
@@ -351,8 +378,9 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--plot", type=Path, help="write the profiles (Couette) or the (r, z) "
                        "maps as PNG")
     solve.add_argument("--rtol", type=float,
-                       help="planned solve (Couette; an (r, z) cell uniform in z as its radial "
-                       "cross-section): the physics, order and cells chosen "
+                       help="planned solve (Couette; an (r, z) cell as its radial cross-section "
+                       "where uniform in z, else its cells_r x cells_z): the physics, order "
+                       "and cells chosen "
                        "for this relative tolerance of the inner-wall stress and the "
                        "profiles, and proven (overrides [numerics] rtol)")
     solve.add_argument("--explain", action="store_true",

@@ -14,7 +14,10 @@ for the frictional second order) and stored in ``cost_model.json`` beside this m
 * ``refine_2``, ``refine_4``, ``refine_6``: order p on N cells by Newton from the order-p
   solution on N/2 (a refinement);
 * ``proof``: the full model's residual and one Newton step at a solution on N cells
-  (order 6, the most expensive Jacobian).
+  (order 6, the most expensive Jacobian);
+* ``cylinder``: an (r, z) solve on N x N/2 cells (the base (r, z) cell with gravity,
+  10 mm deep in a 20 mm gap: square cells), grid-sequenced, and its error estimate
+  (:func:`granpde.planner.twod.estimate`), keyed by the number of cells N^2/2.
 
 Only the *ratios* between candidates decide a plan (a harder scene makes every step
 slower alike), so one cell stands for all. Between measured grids the times are
@@ -44,7 +47,9 @@ GRIDS = (16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192)
 #: the high orders' measurement stops here (their limit)
 HIGH_GRIDS = tuple(n for n in GRIDS if n <= 1024)
 STEPS = ("sequence", "sequence_friction", "high_4", "high_6", "partner_4", "partner_6",
-         "refine_2", "refine_4", "refine_6", "proof")
+         "refine_2", "refine_4", "refine_6", "proof", "cylinder")
+#: radial cells of the (r, z) measurement (its limit)
+CYLINDER_GRIDS = tuple(n for n in GRIDS if n <= 128)
 
 
 @dataclass(frozen=True)
@@ -92,6 +97,10 @@ class CostModel:
 
     def proof(self, cells: int) -> float:
         return self.step("proof", cells)
+
+    def cylinder(self, cells_r: int, cells_z: int) -> float:
+        """An (r, z) solve on ``cells_r`` x ``cells_z`` cells and its estimate."""
+        return self.step("cylinder", cells_r * cells_z)
 
     def as_dict(self) -> dict:
         return {"machine": self.machine,
@@ -171,7 +180,21 @@ def measure(repeats: int = 5, grids=GRIDS, log=None) -> CostModel:
         if n <= 4096:
             base = rung(kinetic.with_(cells=n), 2, estimate=False)[0]
             timed("refine_2", 2 * n, lambda b=base: refined(b))
+    measure_cylinder(timed, [n for n in grids if n in CYLINDER_GRIDS])
     return CostModel(seconds, machine.describe(machine.info()))
+
+
+def measure_cylinder(timed, grids) -> None:
+    """The ``cylinder`` step on N x N/2 cells for N in ``grids`` (``timed(name, cells,
+    func)`` records it)."""
+    from ..analysis.cylinder import solve_cylinder
+    from ..bench.planner_depth import depth_cell
+    from .twod import estimate
+
+    scene = depth_cell()
+    for n in grids:
+        shaped = scene.with_(cells_r=n, cells_z=n // 2)
+        timed("cylinder", n * n // 2, lambda s=shaped: estimate(solve_cylinder(s)))
 
 
 def write(model: CostModel, path: str | os.PathLike) -> Path:

@@ -90,21 +90,29 @@ def gravity_number(scene: Cylinder, section: Couette) -> float:
     return scene.density * nu * scene.gravity * scene.height / scene.p_top
 
 
+def dependence(scene: Cylinder) -> list[str]:
+    """Everything that stops ``scene`` being solved as its radial cross-section: the
+    :func:`obstacles` and gravity; empty where it is uniform in z."""
+    found = obstacles(scene)
+    if not found and scene.gravity > 0:
+        found.append(f"gravity g = {scene.gravity:g} m/s^2: {GRAVITY_GROUP} = "
+                     f"{gravity_number(scene, cross_section(scene)):.2g} (the pressure "
+                     "grows with depth)")
+    elif scene.gravity > 0:
+        found.append(f"gravity g = {scene.gravity:g} m/s^2")
+    return found
+
+
 def rule(scene: Cylinder) -> tuple[Decision, Couette]:
     """The dimension decision of ``scene`` and the 1-D cell to plan; a ValueError that
-    names every obstacle where the cell is not uniform in z (the planner plans 1-D
-    cells only)."""
-    found = obstacles(scene)
-    section = None if found else cross_section(scene)
-    if section is not None and scene.gravity > 0:
-        found.append(f"gravity g = {scene.gravity:g} m/s^2: {GRAVITY_GROUP} = "
-                     f"{gravity_number(scene, section):.2g} (the pressure grows with depth)")
+    names every obstacle where the cell is not uniform in z (planned in (r, z) instead:
+    :mod:`~granpde.planner.twod`)."""
+    found = dependence(scene)
     if found:
-        msg = ("the planner solves an (r, z) cell only where it is uniform in z, as its "
-               "radial cross-section (no gravity, a frictionless adiabatic floor and lid, one "
-               "speed and wall per cylinder); here: " + "; ".join(found)
-               + ": solve it without rtol (granpde.analysis.cylinder.solve_cylinder)")
+        msg = ("the cell is not uniform in z (no gravity, a frictionless adiabatic floor "
+               "and lid, one speed and wall per cylinder); here: " + "; ".join(found))
         raise ValueError(msg)
+    section = cross_section(scene)
     reason = ("no gravity, a frictionless adiabatic floor and lid, one speed and wall per "
               "cylinder: every layer is the radial cell under the lid pressure "
               f"(checked on the (r, z) model after the solve; {scene.cells_r} x "

@@ -111,8 +111,9 @@ def plan(scene: Couette | Cylinder, rtol: float = 1e-4, *, reductions: str = "co
          cost: CostModel | None = None) -> Plan:
     """The plan for ``scene`` at the relative tolerance ``rtol`` (of the inner-wall stress
     and of the profiles: :mod:`granpde.planner.errors`). An (r, z) cell is planned as its
-    radial cross-section where it is uniform in z (:mod:`~granpde.planner.dimension`;
-    a ValueError names what stands in the way elsewhere)."""
+    radial cross-section where it is uniform in z (:mod:`~granpde.planner.dimension`),
+    otherwise in (r, z) (:mod:`~granpde.planner.twod`: the kinetic families; a ValueError
+    names what stands in the way for the others)."""
     if not isinstance(scene, Couette | Cylinder):
         msg = f"scene must be a Couette or an (r, z) Cylinder scene, got {type(scene).__name__}"
         raise ValueError(msg)
@@ -120,6 +121,9 @@ def plan(scene: Couette | Cylinder, rtol: float = 1e-4, *, reductions: str = "co
     check_range("rtol", rtol, *RTOL_RANGE)
     check_choice("reductions", reductions, REDUCTIONS)
     if isinstance(scene, Cylinder):
+        found = dimension.dependence(scene)
+        if found:
+            return _in_rz(scene, rtol, found, cost)
         decided, section = dimension.rule(scene)
         made = plan(section, rtol, reductions=reductions, cost=cost)
         return replace(made, given=scene, decisions=tuple(
@@ -143,6 +147,20 @@ def plan(scene: Couette | Cylinder, rtol: float = 1e-4, *, reductions: str = "co
                for d in proposed]
     return make(scene, rtol, (*decided, one_d), reductions, cost, level_=lv,
                 measured=False)
+
+
+def _in_rz(scene: Cylinder, rtol: float, found: list[str], cost: CostModel | None):
+    """The plan of an (r, z) cell that depends on z (:mod:`~granpde.planner.twod`): the
+    kinetic families only (the estimate needs u, T and nu)."""
+    if not scene.model.is_kinetic:
+        msg = (f"the planner plans an (r, z) cell of the {scene.model.family} family only "
+               "where it is uniform in z (no gravity, a frictionless adiabatic floor and "
+               "lid, one speed and wall per cylinder); here: " + "; ".join(found)
+               + ": solve it without rtol (granpde.analysis.cylinder.solve_cylinder)")
+        raise ValueError(msg)
+    from .twod import plan_cells
+
+    return plan_cells(scene, rtol, found, cost)
 
 
 def make(scene: Couette, rtol: float, decisions, reductions: str, cost: CostModel,

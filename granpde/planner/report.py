@@ -61,3 +61,24 @@ def solution_table(planned) -> str:
     lines.append(f"estimated error: stress {_num(err.stress)}, profiles {_num(err.profiles)} "
                  f"(largest in {err.worst_field or '-'}) against rtol {plan.rtol:g}: {verdict}")
     return "\n".join(lines)
+
+
+def cylinder_table(planned) -> str:
+    """An (r, z) planned solve: the plan, the grids, the estimate of each direction, what
+    was re-done, the verdict."""
+    est, err = planned.estimate, planned.error
+    shape = planned.solution.scene.shape
+    grids = ", ".join(f"{a} x {b}" for a, b in planned.grids)
+    lines = [plan_table(planned.plan),
+             f"solved: order {planned.plan.order} on {grids} cells in "
+             f"{planned.seconds:.3g} s (pilot, solves and estimates)",
+             f"  discretisation estimate on {shape[0]} x {shape[1]}: along r stress "
+             f"{_num(est.parts['r'].stress)}, profiles {_num(est.parts['r'].profiles)}; "
+             f"along z stress {_num(est.parts['z'].stress)}, profiles "
+             f"{_num(est.parts['z'].profiles)} ({est.method})"]
+    lines += [f"  re-done: {step}" for step in planned.history]
+    verdict = "met" if planned.met else "NOT MET: " + (planned.why or "-")
+    lines.append(f"estimated error: stress {_num(err.stress)}, profiles {_num(err.profiles)} "
+                 f"(largest in {err.worst_field or '-'}) against rtol {planned.plan.rtol:g}: "
+                 f"{verdict}")
+    return "\n".join(lines)

@@ -115,14 +115,19 @@ def test_an_rz_cell_uniform_in_z_is_planned_as_its_cross_section(capsys, tmp_pat
     assert torque == pytest.approx(data["torque_per_height"] * 0.01, rel=1e-5)
 
 
-def test_an_rz_cell_with_weight_is_refused_with_one_line(capsys, tmp_path):
+def test_an_rz_cell_with_weight_is_planned_in_rz(capsys, tmp_path):
     scene = tmp_path / "cell.toml"
     scene.write_text(RZ_CELL.format(g=9.81))
-    status, out, err = run(capsys, scene)
-    assert status == 2
-    assert not out
-    assert "rho_s nu g H / p_top" in err
-    assert err.count("\n") == 1
+    out_json = tmp_path / "cell.json"
+    status, out, err = run(capsys, scene, "--rtol", "1e-2", "--explain", "--json", out_json)
+    assert status == 0, err
+    assert "2-D (r, z)" in out
+    assert "rho_s nu g H / p_top" in out  # what makes it depend on z
+    assert "along z stress" in out
+    data = json.loads(out_json.read_text())
+    assert data["plan"]["met"]
+    assert data["plan"]["error"]["profiles"] <= 1e-2
+    assert len(data["u_theta"]) == data["plan"]["grids"][-1][0]
 
 
 def test_rtol_on_a_family_the_planner_does_not_estimate_exits_2(capsys):

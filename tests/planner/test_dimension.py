@@ -65,9 +65,15 @@ RZ = dict(r_inner=0.05, r_outer=0.07, height=0.01, omega=20.0, diameter=2e-3,
      "full cylinder"),
 ])
 def test_every_obstacle_to_the_reduction_is_named(scene, needle):
-    with pytest.raises(ValueError, match="only where it is uniform in z") as err:
-        granpde.plan(scene, 1e-3)
+    assert needle in "; ".join(dimension.dependence(scene))
+    with pytest.raises(ValueError, match="not uniform in z") as err:
+        dimension.rule(scene)
     assert needle in str(err.value)
+    if scene.model.is_kinetic:  # planned in (r, z) instead
+        assert granpde.plan(scene, 1e-3).decisions[0].choice == "2-D (r, z)"
+    else:
+        with pytest.raises(ValueError, match="only where it is uniform in z"):
+            granpde.plan(scene, 1e-3)
 
 
 def test_patches_that_agree_are_one_wall():
