@@ -328,11 +328,12 @@ def run(quick: bool = False, repeats: int = 5, log=print, measure: bool = True) 
     model = cost_model.measure(repeats, log=None) if measure else cost_model.load()
     names = [s.name for s in (catalogue.fast() if quick else catalogue.SCENES)]
     scenes = [scene_report(n, repeats, log) for n in names]
-    from . import planner_cells  # it builds on this module's rows
+    from . import planner_cells, planner_depth  # they build on this module's rows
 
     cells = planner_cells.run(quick, repeats, log)
+    depth = planner_depth.run(quick, repeats, log)
     return {"machine": info, "quick": quick, "repeats": repeats, "cost_model": model.as_dict(),
-            "scenes": scenes, "summary": summary(scenes), "cells": cells,
+            "scenes": scenes, "summary": summary(scenes), "cells": cells, "depth": depth,
             "seconds": time.perf_counter() - start, "load_end": list(os.getloadavg()),
             "clock": "process_time", "min_total": MIN_TOTAL, "max_runs": MAX_RUNS}
 
@@ -428,6 +429,10 @@ def markdown(report: dict) -> str:
         from . import planner_cells
 
         lines += planner_cells.markdown(report["cells"])
+    if report.get("depth"):
+        from . import planner_depth
+
+        lines += planner_depth.markdown(report["depth"])
     return "\n".join(lines) + "\n"
 
 

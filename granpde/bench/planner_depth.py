@@ -3,10 +3,11 @@ references.
 
 Each scene is the small annular cell of :mod:`.planner_cells` (r = 50..70 mm, 10 mm deep,
 d = 2 mm, 200 Pa on the lid, inner cylinder at 1 m/s) made to depend on z: gravity
-(rho_s nu g H / p_top = 0.67: the pressure grows by two thirds with depth) or a floor that
-grips. **References**: the (r, z) model on :data:`REFERENCE_SHAPES` cells, the finer
-one's error estimated by Richardson from the pair (both axes halved; its error is that
-estimate, a few 1e-6: such a reference judges rtol 1e-2 and 1e-4). The planned solution
+(rho_s nu g H / p_top = 0.57: the pressure grows by half with depth) or a floor that
+exchanges heat. **References**: the (r, z) model on the two grids of
+:data:`REFERENCE_SHAPES` (both axes halved), the finer one's error estimated by
+Richardson from the pair (a few 1e-6: such a reference judges rtol 1e-2 and, where it is
+below 1e-5, 1e-4). The planned solution
 is held against it at its own cell centres (:func:`granpde.planner.twod.difference`).
 **Default**: :func:`~granpde.analysis.cylinder.solve_cylinder` on the scene's own
 32 x 32 cells, and the planned solve at its true error, the two timed in turn.
@@ -26,8 +27,11 @@ from .planner import _timed, side_by_side
 from .planner_catalogue import JUDGED
 from .planner_cells import TOL, Cell, _cell
 
-#: the two reference grids (cells_r, cells_z)
-REFERENCE_SHAPES = ((256, 32), (512, 64))
+#: the two reference grids (cells_r, cells_z) of each cell: finer along the direction
+#: whose error the planner found the larger (the floor's layer: z)
+REFERENCE_SHAPES = {"depth_ktgf": ((256, 32), (512, 64)),
+                    "depth_ktgf_floor": ((128, 128), (256, 256)),
+                    "depth_divergence": ((256, 32), (512, 64))}
 #: the tolerances judged (1e-6 needs more than the plan's largest grid at second order)
 RTOLS = (1e-2, 1e-4)
 
@@ -38,10 +42,11 @@ def depth_cell(model: models.Model | None = None, **changes) -> Cylinder:
 
 
 SCENES: tuple[Cell, ...] = (
-    Cell("depth_ktgf", "ktgf, gravity (the pressure grows by 2/3 with depth)", depth_cell(),
+    Cell("depth_ktgf", "ktgf, gravity (the pressure grows by half with depth)", depth_cell(),
          fast=True),
-    Cell("depth_ktgf_floor", "ktgf, no gravity, a no-slip floor (a layer over the floor)",
-         _cell(models.ktgf(), bottom=CellWall("no_slip"))),
+    Cell("depth_ktgf_floor", "ktgf, no gravity, a frictionless floor held at T = 3e-3 "
+         "m^2/s^2 (a cooler layer over it)",
+         _cell(models.ktgf(), bottom=CellWall("frictionless", "fixed", value=3e-3))),
     Cell("depth_divergence", "divergence, gravity", depth_cell(models.divergence())),
 )
 CATALOGUE = {c.name: c for c in SCENES}
@@ -52,11 +57,11 @@ def reference(name: str) -> tuple[Fields, Error, str]:
     """The (r, z) reference of cell ``name``, its error and how it was made."""
     scene = CATALOGUE[name].scene
     coarse, fine = (Fields.of(solve_cylinder(scene.with_(cells_r=a, cells_z=b), tol=TOL))
-                    for a, b in REFERENCE_SHAPES)
+                    for a, b in REFERENCE_SHAPES[name])
     diff = difference(coarse, fine)
     error = Error(max(diff.stress / 3.0, 1e-12), max(diff.profiles / 3.0, 1e-12),
                   diff.worst_field)
-    shapes = " and ".join(f"{a} x {b}" for a, b in REFERENCE_SHAPES)
+    shapes = " and ".join(f"{a} x {b}" for a, b in REFERENCE_SHAPES[name])
     return fine, error, f"(r, z) order 2 on {shapes} cells, Richardson"
 
 
@@ -107,19 +112,34 @@ def run(quick: bool = False, repeats: int = 5, log=print) -> list[dict]:
     return [scene_report(c.name, repeats, log) for c in SCENES if c.fast or not quick]
 
 
+def summary(reports: list[dict]) -> dict:
+    """Judged pairs, those within rtol, those whose estimate bounds the true error."""
+    rows = [r for sc in reports for r in sc["planned"]]
+    judged = [r for r in rows if r["judged"]]
+    return {"pairs": len(judged), "within": sum(r["within"] for r in judged),
+            "bounded": sum(r["bounds"] for r in judged),
+            "misses_flagged": all(not r["met"] for r in judged if not r["within"]),
+            "speedups": [sc["default"]["speedup"] for sc in reports]}
+
+
 def markdown(reports: list[dict]) -> list[str]:
     """The table of the (r, z) cells that depend on z."""
-    lines = ["", "(r, z) cells that depend on z, planned in (r, z) (the grid from a pilot's "
+    s = summary(reports)
+    lines = ["", f"(r, z) cells that depend on z: {s['within']} of {s['pairs']} judged pairs "
+             f"within rtol, the estimate bounding the true error in {s['bounded']} (misses "
+             f"flagged: {s['misses_flagged']}); speed-up against the default 32 x 32 solve at "
+             "its own error: " + ", ".join(f"{x:.1f}" for x in s["speedups"]) + ".",
+             "", "(r, z) cells that depend on z, planned in (r, z) (the grid from a pilot's "
              "estimate of each direction and the measured cost), against (r, z) references "
-             f"({' and '.join(f'{a} x {b}' for a, b in REFERENCE_SHAPES)} cells, "
-             "Richardson):", "",
-             "| cell | rtol | planned (r x z) | grids | est | true | judged | within | bound "
-             "| flag | time [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "(two grids, Richardson: the column *reference*):", "",
+             "| cell | reference | rtol | planned (r x z) | grids | est | true | judged | "
+             "within | bound | flag | time [s] |", "|---" * 12 + "|"]
     for sc in reports:
         for r in sc["planned"]:
             grids = ", ".join(f"{a}x{b}" for a, b in r["grids"])
             lines.append(
-                f"| {sc['scene']} | {r['rtol']:g} | {r['shape'][0]} x {r['shape'][1]} | "
+                f"| {sc['scene']} | {sc['reference']} ({sc['reference_error']['profiles']:.0e}) "
+                f"| {r['rtol']:g} | {r['shape'][0]} x {r['shape'][1]} | "
                 f"{grids} | {r['estimate']['stress']:.1e} / "
                 f"{r['estimate']['profiles']:.1e} | {r['true']['value']:.1e} | "
                 f"{'yes' if r['judged'] else 'no'} | "

@@ -14,9 +14,10 @@ unreliable. Errors are those of 1-D: the torques on the patches against the larg
 against their scales (the *profile error*; the finer solution resampled by Lagrange
 interpolation in the solver's unknowns, along r and then z).
 
-**Choice** (:func:`plan_cells`): a pilot on :data:`PILOT_CELLS` radial cells, as many
-along z as keep the cells about square, measures :math:`C_r, C_z`; the plan is the
-cheapest grid (each axis doubled from the pilot's) whose predicted error
+**Choice** (:func:`plan_cells`, :func:`execute`): a pilot on :data:`PILOT_CELLS` radial
+cells, as many along z as keep the cells about square (both doubled while its estimate
+is unreliable, :data:`MAX_PILOTS` times at most; then the result is flagged), measures
+:math:`C_r, C_z`; the plan is the cheapest grid (each axis doubled from the pilot's) whose predicted error
 :math:`C_r h_r^2 + C_z h_z^2` is below ``rtol``, by the measured cost of an (r, z) solve
 and its estimate (:meth:`~granpde.planner.cost.CostModel.cylinder`). After the planned
 solve the estimate is made again; where it is above ``rtol`` the grid is refined in the
@@ -37,8 +38,18 @@ from ..analysis.cylinder import CylinderSolution, solve_cylinder
 from ..scenes.cylinder import Cylinder
 from ..solvers.steady import SteadyStateError
 from .cost import CostModel, load
-from .errors import (NOISE, ORDER_WINDOW, SAFETY_THREE_GRIDS, SAFETY_TWO_GRIDS, UNRESOLVED,
-                     Error, _observed_order, fields, resample, unknowns)
+from .errors import (
+    NOISE,
+    ORDER_WINDOW,
+    SAFETY_THREE_GRIDS,
+    SAFETY_TWO_GRIDS,
+    UNRESOLVED,
+    Error,
+    _observed_order,
+    fields,
+    resample,
+    unknowns,
+)
 from .groups import Decision
 
 #: the (r, z) solver's order
@@ -51,6 +62,11 @@ MIN_CELLS = 4
 MAX_CELLS = 2**15
 #: most refinements after the planned solve
 MAX_REFINEMENTS = 3
+#: most doublings of a pilot whose estimate is unreliable (up to a quarter of MAX_CELLS);
+#: still unreliable then, the result says so and goes no further (a moving wall meeting a
+#: resting no-slip floor makes a singular corner: its estimate converged at order 0.35 to
+#: 0.6 on every grid from 16 x 8 to 128 x 64)
+MAX_PILOTS = 2
 AXES = ("r", "z")
 
 
@@ -332,9 +348,12 @@ def plan_cells(scene: Cylinder, rtol: float, found: list[str],
 
 
 def _solve(scene: Cylinder, start: CylinderSolution | None, options) -> CylinderSolution:
-    """A warm start from ``start`` where one is given and converges, else a cold solve
-    (grid-sequenced)."""
-    if start is not None:
+    """A warm start from ``start`` where its grid is at most twice as coarse along each
+    axis and it converges, else a cold solve (grid-sequenced: from a far coarser start,
+    Newton on the fine grid crawls)."""
+    near = start is not None and all(
+        n <= 2 * m for n, m in zip(scene.shape, start.scene.shape, strict=True))
+    if near:
         try:
             return solve_cylinder(scene, initial=start, **options)
         except SteadyStateError:
@@ -351,18 +370,33 @@ def execute(plan: CylinderPlan, **options) -> PlannedCylinder:
     sol = _solve(scene, None, options)
     est = estimate(sol, **options)
     grids = [scene.shape]
+    for _ in range(MAX_PILOTS):  # an estimate that cannot be extrapolated: finer pilots
+        finer = tuple(2 * n for n in sol.scene.shape)
+        if est.reliable or finer[0] * finer[1] > MAX_CELLS // 4:
+            break
+        history.append(f"pilot on {sol.scene.cells_r} x {sol.scene.cells_z} cells: estimate "
+                       f"unreliable ({est.why}): doubled to {finer[0]} x {finer[1]}")
+        sol = _solve(plan.scene.with_(cells_r=finer[0], cells_z=finer[1]), sol, options)
+        est = estimate(sol, **options)
+        grids.append(finer)
+    if not est.reliable:  # no estimate to plan from: the last pilot, flagged
+        why = (f"the estimate is unreliable on every pilot grid up to {sol.scene.cells_r} x "
+               f"{sol.scene.cells_z} ({est.why}): a singular corner or an unresolved layer; "
+               "not refined further")
+        ran = Decision("discretisation", f"order {ORDER} on {sol.scene.cells_r} x "
+                       f"{sol.scene.cells_z} cells (the last pilot)", reason=why)
+        plan = replace(plan, decisions=(*plan.decisions[:-1], ran))
+        return PlannedCylinder(sol, plan, est, tuple(history), time.perf_counter() - begin,
+                               tuple(grids), why)
     shape, error, seconds, count, meets = choose(est, rtol, plan.cost)
     reason = (f"the pilot's estimate (r {est.parts['r'].value:.2g}, z "
-              f"{est.parts['z'].value:.2g} on {plan.pilot[0]} x {plan.pilot[1]}) predicts "
+              f"{est.parts['z'].value:.2g} on {est.shape[0]} x {est.shape[1]}) predicts "
               f"{error:.2g} <= {rtol:g} in {seconds:.3g} s, the cheapest of {count} grids"
               if meets else f"no grid up to {MAX_CELLS} cells is predicted below {rtol:g}: "
               "the most accurate one")
     grid = Decision("discretisation", f"order {ORDER} on {shape[0]} x {shape[1]} cells",
                     "predicted error", error, rtol, reason)
     plan = replace(plan, decisions=(*plan.decisions[:-1], grid))
-    if not est.reliable:
-        history.append(f"pilot on {plan.pilot[0]} x {plan.pilot[1]} cells: estimate "
-                       f"unreliable ({est.why}): its prediction is a first guess")
     for step in range(MAX_REFINEMENTS + 1):
         if shape != sol.scene.shape:
             sol = _solve(plan.scene.with_(cells_r=shape[0], cells_z=shape[1]), sol, options)

@@ -10,7 +10,7 @@ import granpde
 from granpde import models
 from granpde.analysis.cylinder import solve_cylinder
 from granpde.planner import cost, twod
-from granpde.planner.errors import SAFETY_THREE_GRIDS, fields
+from granpde.planner.errors import SAFETY_THREE_GRIDS, Error, fields
 from granpde.scenes.cylinder import couette_depth
 
 NU_MAX = 0.64
@@ -54,7 +54,7 @@ def test_each_direction_recovers_its_own_error(offset):
     exact = _fields(32, 16)
     for k, axis in enumerate(twod.AXES):
         n = (32, 16)[k]
-        grids = [_fields(*(((n // m, 16) if axis == "r" else (32, n // m))), offset)
+        grids = [_fields(*((n // m, 16) if axis == "r" else (32, n // m)), offset)
                  for m in (4, 2)] + [fine]
         err, reliable, _, observed = twod._direction(grids, axis)
         true = offset[k] / n**2  # in u, whose scale is 1
@@ -72,17 +72,16 @@ def test_the_choice_is_the_cheapest_grid_predicted_below_rtol():
     the candidates."""
     model = cost.CostModel({**cost.load().seconds,
                             "cylinder": {128: 0.01, 32768: 2.56}})  # linear in the cells
-    from granpde.planner.errors import Error
-
     est = twod.Estimate2D(Error(1e-2, 1e-2), {"r": Error(1e-2, 1e-2),
                                               "z": Error(1e-6, 1e-6)}, True, "",
                           {"r": 2.0, "z": 2.0}, (16, 8))
     shape, error, _, _, meets = twod.choose(est, 1e-4, model)
-    assert meets and error <= 1e-4
+    assert meets
+    assert error <= 1e-4
     assert shape == (256, 8)  # (16 * 16)^-2 * 1e-2 = 3.9e-5; 128 x 8 gives 1.6e-4
     assert twod.predicted(est, shape) == pytest.approx(1e-2 / 256 + 1e-6)
     refined = twod._refined((16, 8), est, 1e-4)
-    assert refined[1] == 8 and refined[0] > 16
+    assert refined == (256, 8)
 
 
 def test_a_cell_with_weight_is_planned_in_rz_and_its_estimate_bounds_the_error():
@@ -98,7 +97,8 @@ def test_a_cell_with_weight_is_planned_in_rz_and_its_estimate_bounds_the_error()
     assert set(planned.estimate.parts) == {"r", "z"}
     assert planned.estimate.parts["z"].value > 0  # the weight makes z matter
     text = planned.explain()
-    assert "along z stress" in text and "met" in text
+    assert "along z stress" in text
+    assert text.rstrip().endswith("met")
     assert planned.to_dict()["grids"][0] == list(made.pilot)
 
 
