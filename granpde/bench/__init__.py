@@ -10,10 +10,12 @@
 * :mod:`.regularisation`: sensitivity to every regularisation parameter;
 * :mod:`.cylinder`, :mod:`.exact_cylinder`: the (r, z) cells' speed against error, and the
   exact Newtonian split-bottom series;
-* :mod:`.startup`: what compiling once buys (fresh processes, first solves, new numbers).
+* :mod:`.startup`: what compiling once buys (fresh processes, first solves, new numbers);
 * :mod:`.planner` (with :mod:`.planner_catalogue`): planned solves of a catalogue of scenes
   against fine references, the cheapest choice an exhaustive search finds and the default
-  solve; it measures the planner's cost model afresh.
+  solve; it measures the planner's cost model afresh;
+* :mod:`.robustness`: a fixed-seed sample of valid scene files (:mod:`.valid_scenes`)
+  through the CLI's code path, every outcome classified (full report).
 
 Run everything with :func:`run` or ``granpde bench [--quick] [--out DIR]``
 (``python -m granpde.bench`` works too); ``granpde bench --planner`` runs the planner's
@@ -34,8 +36,10 @@ DEFAULT_OUT = "bench-out"
 
 
 def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
-        suite: bool | None = None, planner: bool | None = None) -> dict[str, Path]:
-    """Write the work-precision, regularisation and hard-case reports into ``out_dir``.
+        suite: bool | None = None, planner: bool | None = None,
+        robustness: bool | None = None) -> dict[str, Path]:
+    """Write the work-precision, regularisation, hard-case, planner and robustness reports
+    into ``out_dir``.
 
     Args:
         quick: the quick configuration (about a minute on 2 cores) instead of the full
@@ -44,6 +48,8 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
         log: progress printer.
         suite: run the hard-case suite too (default: only in the full report).
         planner: run the planner's benchmark too (default: only in the full report).
+        robustness: run the robustness sample too (default: only in the full report;
+            about 8 minutes on 2 cores: 80 of its scenes took 94 s).
 
     Returns:
         The written files by kind.
@@ -81,6 +87,14 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
         _output.write_text(paths["hard_cases_md"], suite_markdown(rows))
     if planner if planner is not None else not quick:
         paths.update(run_planner(quick, out, log=log))
+    if robustness if robustness is not None else not quick:
+        from . import robustness as sample
+
+        found = sample.run(log=log)
+        paths["robustness_json"] = out / "robustness.json"
+        paths["robustness_md"] = out / "robustness.md"
+        _output.write_json(paths["robustness_json"], workprecision._jsonable(found), indent=1)
+        _output.write_text(paths["robustness_md"], sample.markdown(found))
     log(f"granpde bench: {'quick' if quick else 'full'} report in "
         f"{time.perf_counter() - start:.0f} s")
     return paths

@@ -17,9 +17,10 @@ interpolation in the solver's unknowns, along r and then z).
 **Choice** (:func:`plan_cells`, :func:`execute`): a pilot on :data:`PILOT_CELLS` radial
 cells, as many along z as keep the cells about square (both doubled while its estimate
 is unreliable, :data:`MAX_PILOTS` times at most; then the result is flagged), measures
-:math:`C_r, C_z`; the plan is the cheapest grid (each axis doubled from the pilot's) whose predicted error
-:math:`C_r h_r^2 + C_z h_z^2` is below ``rtol``, by the measured cost of an (r, z) solve
-and its estimate (:meth:`~granpde.planner.cost.CostModel.cylinder`). After the planned
+:math:`C_r, C_z`; the plan is the cheapest grid (each axis doubled from the pilot's)
+whose predicted error :math:`C_r h_r^2 + C_z h_z^2` is below ``rtol``, by the measured
+cost of an (r, z) solve and its estimate (:meth:`~granpde.planner.cost.CostModel.cylinder`).
+After the planned
 solve the estimate is made again; where it is above ``rtol`` the grid is refined in the
 direction(s) that carry the excess, at most :data:`MAX_REFINEMENTS` times and up to
 :data:`MAX_CELLS` cells, and the result says so where it still is.

@@ -17,25 +17,56 @@ into the next step (chord iterations). The whole loop is compiled
 
 from __future__ import annotations
 
+import inspect
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
+from .. import core
 from ..closures.runtime import CompiledOnUse, no_functions
 from ..pdes.spec import SteadySpec
 from . import _compiled, _ptc, sparse_ptc
 from .transforms import Transforms
 
+#: the classes of :attr:`SteadyStateError.reason`
+REASONS = {
+    "no_steady_state": "no steady state exists for these parameters (the evidence is in "
+                       "the message)",
+    "round_off_floor": "the discrete equations cannot be solved below their round-off "
+                       "floor (its level is in the message)",
+    "outside_validity": "the state leaves the model's range of validity (which quantity, "
+                        "where)",
+    "not_converged": "the solver stopped without finding a steady state or evidence "
+                     "against one",
+}
+
 
 class SteadyStateError(RuntimeError):
-    """The steady solver did not converge; the message carries diagnostics."""
+    """The steady solver did not converge; the message carries diagnostics.
 
-    def __init__(self, message: str, history: list[float], worst: tuple[str, int] | None):
+    Attributes:
+        history: the residual norm at the start and after each step.
+        worst: field and cell of the largest residual where it stopped (None if not
+            finite).
+        reason: the class of the failure, a key of :data:`REASONS`.
+        unknowns: the solver's transformed unknowns where it stopped (None if unknown).
+        floor: the residual's round-off floor where it was measured (NaN otherwise).
+    """
+
+    def __init__(self, message: str, history: list[float], worst: tuple[str, int] | None,
+                 *, reason: str = "not_converged", unknowns: np.ndarray | None = None,
+                 floor: float = float("nan")):
+        if reason not in REASONS:
+            msg = f"reason must be one of {', '.join(REASONS)}, got {reason!r}"
+            raise ValueError(msg)
         super().__init__(message)
         self.history = history
         self.worst = worst
+        self.reason = reason
+        self.unknowns = unknowns
+        self.floor = floor
 
 
 @dataclass
@@ -58,6 +89,8 @@ class SteadyResult:
     problem: SteadyProblem | None = field(default=None, repr=False, compare=False)
     #: the solutions on the coarser grids of a grid sequence, coarsest first
     levels: list[SteadyResult] = field(default_factory=list, repr=False, compare=False)
+    #: the residual's round-off floor where the solver tested for one (NaN otherwise)
+    floor: float = float("nan")
 
     @property
     def state(self):
@@ -199,33 +232,37 @@ class SteadyProblem:
         x = np.empty((nf + self.complements, self.shape[1]))
         self._work = [x, np.empty(self.shape), np.empty(self.shape)]
 
-    def meet_constraint(self, y: np.ndarray) -> None:
+    def meet_constraint(self, y: np.ndarray, tol: float = 0.0) -> None:
         """Shift the constrained field's unknowns uniformly (in place) so that the start
         holds the constraint: a warm start from another fill then begins with the mass
         it must have (a Newton step could only put the difference into the field's
         last cell, whose equation the constraint row replaces, and with steep
         closures, such as frictional pressure near packing, no pseudo time step
-        contracts from there)."""
+        contracts from there). A start within ``tol`` (the solve's) is left alone."""
         if self.cfield < 0:
             return
-        c, row, trial = self.cfield, y[self.cfield].copy(), y.copy()
+        c, t = self.cfield, self.transforms
+        kinds, scale, upper = t.kinds[c:c + 1], t.scale[c:c + 1], t.upper[c:c + 1]
+        row = np.ascontiguousarray(y[c:c + 1])
+        trial, x, dxdy = np.empty_like(row), np.empty_like(row), np.empty_like(row)
 
         def excess(shift):
-            trial[c] = row + shift
-            x, dxdy = self.transforms.to_x(trial)
-            return self.weights @ x[c] - self.target, self.weights @ dxdy[c]
+            np.add(row, shift, out=trial)
+            core.to_x(trial, kinds, scale, upper, x, dxdy)
+            return self.weights @ x[0] - self.target, self.weights @ dxdy[0]
 
         low, high, shift = -np.inf, np.inf, 0.0
-        for _ in range(CONSTRAINT_ITERATIONS):
+        for k in range(CONSTRAINT_ITERATIONS):
             value, slope = excess(shift)
-            if abs(value) <= CONSTRAINT_TOL * abs(self.target):
+            if abs(value) <= (tol if k == 0 else CONSTRAINT_TOL) * abs(self.target):
                 break
             low, high = (shift, high) if value < 0 else (low, shift)
             shift -= value / slope if slope > 0 else np.sign(value)
             if not low < shift < high:  # Newton left the bracket: bisect (or widen it)
                 shift = 0.5 * (low + high) if np.isfinite(low + high) else (
                     high - 1.0 if np.isfinite(high) else low + 1.0)
-        y[c] = row + shift
+        if shift:
+            y[c] = row[0] + shift
 
     def _common(self):
         t = self.transforms
@@ -260,11 +297,12 @@ class SteadyProblem:
         return ab
 
     def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step,
-              method: str = "auto"):
+              local: bool = False, method: str = "auto"):
         """Run the loop from ``y`` (updated in place): ``(status, iterations, jacobians,
-        residual, history, seconds)``; ``method`` (:data:`METHODS`) picks the linear
-        algebra; the seconds are the loop's own (not the loading of its machine code, once
-        per process, from numba's disk cache)."""
+        residual, round-off floor, history, seconds)``; ``local``: local pseudo time steps
+        (1-D grids); ``method`` (:data:`METHODS`) picks the linear algebra; the seconds are
+        the loop's own (not the loading of its machine code, once per process, from
+        numba's disk cache); the floor is NaN where it was not measured (2-D grids)."""
         history = np.full(max_iter + 1, np.nan)
         path = self.linear_path(method)
         if path != "banded":
@@ -274,18 +312,18 @@ class SteadyProblem:
             status, iterations, jacobians, norm = sparse_ptc.ptc(
                 newton, y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau,
                 max_step=max_step, history=history)
-            return (status, iterations, jacobians, norm,
+            return (status, iterations, jacobians, norm, np.nan,
                     [float(v) for v in history[:iterations + 1]], time.perf_counter() - start)
         args = (self.rates.address, self.block.address, *self.args, self.fns, y,
                 *self._common(),
                 self.spec.stencil, self.reach, self.order_array, self.complements,
-                self.exact_field, self.central, tol, floor_tol, max_iter, dtau, max_step,
-                history)
+                self.exact_field, self.central, bool(local), tol, floor_tol, max_iter, dtau,
+                max_step, history)
         load(_ptc.ptc, args)
         start = time.perf_counter()
-        status, iterations, jacobians, norm = _ptc.ptc(*args)
+        status, iterations, jacobians, norm, floor = _ptc.ptc(*args)
         seconds = time.perf_counter() - start
-        return (status, iterations, jacobians, norm,
+        return (status, iterations, jacobians, norm, floor,
                 [float(v) for v in history[:iterations + 1]], seconds)
 
     def linear_path(self, method: str) -> str:
@@ -301,8 +339,12 @@ class SteadyProblem:
         if self.exact_field >= 0 and len(self.grid_shape) != 1:
             msg = "an exact_block is available on 1-D grids only"
             raise ValueError(msg)
+        exact = self.spec.exact_jacobian is not None
+        if exact and method == "banded":
+            msg = "an exact_jacobian needs the sparse path; use method='sparse' or 'krylov'"
+            raise ValueError(msg)
         if method == "auto":
-            return "banded" if len(self.grid_shape) == 1 else "sparse-auto"
+            return "banded" if len(self.grid_shape) == 1 and not exact else "sparse-auto"
         return method
 
     def worst(self) -> tuple[str, int]:
@@ -316,6 +358,14 @@ class SteadyProblem:
         out = self.template.copy()
         out.data[...] = self.transforms.to_x(y)[0].reshape(out.data.shape)
         return out
+
+
+def _first_guess(pde, prob: SteadyProblem) -> np.ndarray:
+    """A granpde PDE's first guess as arrays, with the packing gaps (complement rows) where
+    the problem takes them and ``initial_data`` gives them: a guess at a jammed state
+    rounds nu onto its bound."""
+    gaps = prob.complements and "gaps" in inspect.signature(pde.initial_data).parameters
+    return np.asarray(pde.initial_data(**({"gaps": True} if gaps else {})), dtype=float)
 
 
 def solve_steady(
@@ -332,6 +382,7 @@ def solve_steady(
     order: int = 2,
     method: str = "auto",
     improve: bool | None = None,
+    local_dtau: bool = False,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -365,6 +416,10 @@ def solve_steady(
             (it returns better data, e.g. some fields made exact for the others, or
             None); default: for its own first guess and for ``unknowns`` (a transfer
             between grids), not for a ``state`` (a warm start is close already).
+        local_dtau: local pseudo time steps, each unknown's scaled by its own relaxation
+            rate where that is faster than the time scale (see :func:`._ptc.ptc`): for
+            states with jammed or cold zones, whose rates are many decades faster than
+            the rest's; off by default (on ordinary cells it costs a few more steps).
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
@@ -372,6 +427,7 @@ def solve_steady(
     """
     warm = state is not None
     first = None  # a granpde PDE's start as arrays: no state object on the way
+    guess = False  # ... its own first guess (taken once the problem is set up)
     if isinstance(state, np.ndarray):
         if not hasattr(pde, "state_from_arrays"):
             msg = (f"state as an array needs a PDE with state_from_arrays(); give "
@@ -379,21 +435,26 @@ def solve_steady(
             raise ValueError(msg)
         first, state = np.asarray(state, dtype=float), None
     elif unknowns is None and state is None and hasattr(pde, "initial_data"):
-        first = np.asarray(pde.initial_data(), dtype=float)
+        guess = True
     elif state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec, order)
+    if guess:
+        first = _first_guess(pde, prob)
     if improve is None:  # a first guess or a transfer between grids; not a warm start
         improve = not warm
     improve = improve and order == 2 and hasattr(pde, "improve_guess")
     if unknowns is None:
         x = first if first is not None else np.asarray(state.data, dtype=float)
-        if x.size != prob.shape[0] * prob.shape[1]:
+        rows = prob.shape[0]  # + the packing gaps (complements) where the data holds them
+        if prob.complements and x.shape == (rows + prob.complements, prob.shape[1]):
+            rows = x.shape[0]
+        if x.size != rows * prob.shape[1]:
             msg = f"state must hold {prob.shape[0]} fields of {prob.shape[1]} cells, got " \
                   f"an array of shape {x.shape}"
             raise ValueError(msg)
-        prob.transforms.check_domain(x.reshape(prob.shape), prob.labels)
-        x = x.reshape(prob.shape)
+        x = x.reshape(rows, prob.shape[1])
+        prob.transforms.check_domain(x, prob.labels)
         better = pde.improve_guess(np.ascontiguousarray(x)) if improve else None
         y = prob.transforms.to_y(x if better is None else better)
     else:
@@ -401,17 +462,19 @@ def solve_steady(
         if not np.all(np.isfinite(y)):
             msg = "unknowns must be finite"
             raise ValueError(msg)
-        better = pde.improve_guess(prob.transforms.to_x(y)[0]) if improve else None
-        if better is not None:
-            y = prob.transforms.to_y(better)
+        if improve:  # the data with the packing gaps the unknowns hold (complement rows)
+            x = prob.transforms.to_x(y, prob.complements)[0]
+            better = pde.improve_guess(np.ascontiguousarray(x))
+            if better is not None:
+                y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
-    prob.meet_constraint(y)
-    status, iterations, jacobians, norm, history, seconds = prob.solve(
+    prob.meet_constraint(y, tol)
+    status, iterations, jacobians, norm, floor, history, seconds = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
-        method=method)
+        local=local_dtau, method=method)
     if status in (_ptc.CONVERGED, _ptc.STALLED):
         return SteadyResult(None, norm, iterations, seconds, history, jacobians,
-                            status == _ptc.STALLED, y, prob)
+                            status == _ptc.STALLED, y, prob, floor=float(floor))
     prob.residual(y)  # the diagnostics of the state where it stopped
     worst = prob.worst() if np.all(np.isfinite(prob.scaled)) else None
     where = f" in {worst[0]} at cell {worst[1]}" if worst else ""
@@ -422,4 +485,4 @@ def solve_steady(
     else:
         msg = (f"no steady state after {max_iter} iterations: max residual {norm:.3g}{where}; "
                f"history {trail}")
-    raise SteadyStateError(msg, history, worst)
+    raise SteadyStateError(msg, history, worst, unknowns=y, floor=float(floor))

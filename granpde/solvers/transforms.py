@@ -23,11 +23,22 @@ class Transforms:
         self.upper = np.array([f.upper for f in spec.fields])
 
     def to_y(self, x: np.ndarray) -> np.ndarray:
+        """The unknowns of field data ``x``; rows beyond the fields are the complements
+        ``upper - x`` of the logit fields in order (to full precision, as the kernels take
+        them, and as :meth:`to_x` appends them), otherwise computed from ``x``."""
         x = np.asarray(x, dtype=float)
-        flat = np.ascontiguousarray(x.reshape(len(self.kind), -1))
+        nf = len(self.kind)
+        fields = x[:nf] if x.ndim == 2 and x.shape[0] > nf else x
+        flat = np.array(fields.reshape(nf, -1))
+        logits = np.flatnonzero(self.kinds == core.LOGIT)[:len(x) - nf] if fields is not x \
+            else []
+        for i in logits:  # from the complements below (x may have rounded onto upper)
+            flat[i] = 0.5 * self.upper[i]
         y = np.empty(flat.shape)
         core.to_y(flat, self.kinds, self.scale, self.upper, y)
-        return y.reshape(x.shape)
+        for extra, i in enumerate(logits, start=nf):
+            y[i] = np.log(x[i] / x[extra])
+        return y.reshape(fields.shape)
 
     def to_x(self, y: np.ndarray, complements: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """Return ``x(y)`` and ``dx/dy``; ``complements`` > 0 appends rows of
@@ -50,10 +61,16 @@ class Transforms:
         return mag
 
     def check_domain(self, x: np.ndarray, labels) -> None:
+        """Every value inside its transform's domain (extra rows: the complements of the
+        logit fields, as :meth:`to_y` reads them)."""
+        extra = len(self.kind)
         for i, kind in enumerate(self.kind):
             if kind == "log" and np.any(x[i] <= 0):
                 msg = f"initial {labels[i]} must be > 0 everywhere"
                 raise ValueError(msg)
-            if kind == "logit" and np.any((x[i] <= 0) | (x[i] >= self.upper[i])):
-                msg = f"initial {labels[i]} must lie in (0, {self.upper[i]:g}) everywhere"
-                raise ValueError(msg)
+            if kind == "logit":
+                rest = x[extra] if extra < len(x) else self.upper[i] - x[i]
+                extra += 1
+                if np.any((x[i] <= 0) | (rest <= 0)):
+                    msg = f"initial {labels[i]} must lie in (0, {self.upper[i]:g}) everywhere"
+                    raise ValueError(msg)
