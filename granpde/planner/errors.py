@@ -239,18 +239,10 @@ def pair_estimate(grids: list[Profiles], order: int, *, stalled: bool = False) -
         raise ValueError(msg)
     diffs = [difference(coarse, fine) for coarse, fine in pairwise(grids)]
     last = diffs[-1]
-    observed, reliable, why = float("nan"), True, ""
-    safety, rate = SAFETY_TWO_GRIDS, float(order)
-    if len(diffs) == 2:
-        observed = _observed_order(diffs[0], last)
-        if abs(observed - order) <= ORDER_WINDOW:
-            safety = SAFETY_THREE_GRIDS
-        elif observed < order:  # slower than the order: the estimate at the observed rate
-            reliable, rate = False, max(observed, 0.5)
-            why = (f"the grids {cells[0]}, {cells[1]}, {cells[2]} converge at order "
-                   f"{observed:.2g}, not {order}: not yet in the asymptotic range")
-        # NaN (round-off on both pairs) or faster than the order: two-grid safety
-    factor = safety / (2.0**rate - 1.0)
+    factor, observed, safety, reliable = richardson(diffs, order)
+    why = "" if reliable else (f"the grids {cells[0]}, {cells[1]}, {cells[2]} converge at "
+                               f"order {observed:.2g}, not {order}: not yet in the "
+                               "asymptotic range")
     floor = STALL_NOISE if stalled else NOISE
     error = Error(max(factor * last.stress, floor), max(factor * last.profiles, floor),
                   last.worst_field)
@@ -261,6 +253,24 @@ def pair_estimate(grids: list[Profiles], order: int, *, stalled: bool = False) -
     method = (f"order {order} on {', '.join(map(str, cells))} cells, factor {safety:g}"
               + (f", a stalled solve: floor {floor:g}" if stalled else ""))
     return Estimate(error, method, reliable, why, observed, cells, floor)
+
+
+def richardson(diffs: list[Error], order: int) -> tuple[float, float, float, bool]:
+    """What the last of the differences between successive grids (one or two) is
+    multiplied by to estimate the finest grid's error: ``(factor, observed order,
+    safety, reliable)``. Two differences that show the order (within
+    :data:`ORDER_WINDOW`) take :data:`SAFETY_THREE_GRIDS`; slower than the order, the
+    estimate is made at the observed rate and is not reliable; NaN (round-off on both) or
+    faster, and one difference alone, take :data:`SAFETY_TWO_GRIDS`."""
+    observed, reliable = float("nan"), True
+    safety, rate = SAFETY_TWO_GRIDS, float(order)
+    if len(diffs) == 2:
+        observed = _observed_order(diffs[0], diffs[-1])
+        if abs(observed - order) <= ORDER_WINDOW:
+            safety = SAFETY_THREE_GRIDS
+        elif observed < order:
+            reliable, rate = False, max(observed, 0.5)
+    return safety / (2.0**rate - 1.0), observed, safety, reliable
 
 
 def _observed_order(coarse: Error, fine: Error) -> float:

@@ -39,18 +39,7 @@ from ..analysis.cylinder import CylinderSolution, solve_cylinder
 from ..scenes.cylinder import Cylinder
 from ..solvers.steady import SteadyStateError
 from .cost import CostModel, load
-from .errors import (
-    NOISE,
-    ORDER_WINDOW,
-    SAFETY_THREE_GRIDS,
-    SAFETY_TWO_GRIDS,
-    UNRESOLVED,
-    Error,
-    _observed_order,
-    fields,
-    resample,
-    unknowns,
-)
+from .errors import NOISE, UNRESOLVED, Error, fields, resample, richardson, unknowns
 from .groups import Decision
 
 #: the (r, z) solver's order
@@ -148,17 +137,9 @@ def _direction(grids: list[Fields], axis: str) -> tuple[Error, bool, str, float]
     as :func:`~granpde.planner.errors.pair_estimate`."""
     diffs = [difference(c, f) for c, f in pairwise(grids)]
     last = diffs[-1]
-    observed, reliable, why = float("nan"), True, ""
-    safety, rate = SAFETY_TWO_GRIDS, float(ORDER)
-    if len(diffs) == 2:
-        observed = _observed_order(diffs[0], last)
-        if abs(observed - ORDER) <= ORDER_WINDOW:
-            safety = SAFETY_THREE_GRIDS
-        elif observed < ORDER:
-            reliable, rate = False, max(observed, 0.5)
-            why = (f"along {axis} the grids converge at order {observed:.2g}, not {ORDER}: "
-                   "not yet in the asymptotic range")
-    factor = safety / (2.0**rate - 1.0)
+    factor, observed, _, reliable = richardson(diffs, ORDER)
+    why = "" if reliable else (f"along {axis} the grids converge at order {observed:.2g}, "
+                               f"not {ORDER}: not yet in the asymptotic range")
     return (Error(factor * last.stress, factor * last.profiles, last.worst_field), reliable,
             why, observed)
 
