@@ -96,6 +96,11 @@ class SteadySpec:
             sqrt(machine epsilon)); rates that change on a scale far below the unknowns'
             own (a regularised yield stress) want a smaller one: the truncation error
             falls with the step, the round-off error grows only as epsilon / step.
+        pivot_threshold: the sparse direct solve's diagonal pivot threshold (SuperLU's
+            ``diag_pivot_thresh``; default 1, partial pivoting): a smaller one keeps the
+            diagonal pivots of the nested-dissection order where an equation depends far
+            more strongly on a neighbour's unknown than on its own (the fill, and so the
+            factor's cost, then stays that of the order).
         exact_jacobian: a :data:`JACOBIAN` function
             ``f(data, values, cptr, cidx, a, b, c, w, fns)`` (the rate kernel's
             arguments) that replaces the sparse path's finite differences: for each cell
@@ -119,6 +124,7 @@ class SteadySpec:
     central: bool | None = None
     cross: bool = False
     difference_step: float | None = None
+    pivot_threshold: float | None = None
     exact_jacobian: object | None = None
 
     @classmethod
