@@ -216,9 +216,10 @@ def _solve_cylinder(scene, options: dict, args) -> Report:
 
 #: scene kind -> solver (every kind of granpde.schema.KINDS has one)
 SOLVERS = {"simple_shear": _solve_simple_shear, "couette": _solve_couette,
-           "couette_depth": _solve_cylinder, "split_bottom": _solve_cylinder}
+           "couette_depth": _solve_cylinder, "split_bottom": _solve_cylinder,
+           "bowl": _solve_cylinder}
 #: kinds whose results --plot draws
-PLOTTED = ("couette", "couette_depth", "split_bottom")
+PLOTTED = ("couette", "couette_depth", "split_bottom", "bowl")
 #: kinds the planner solves (--rtol, --explain; the (r, z) kinds where uniform in z)
 PLANNED = ("couette", "couette_depth", "split_bottom")
 

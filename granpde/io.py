@@ -119,7 +119,7 @@ def _cylinder(v: ValidScene, source=None) -> tuple[object, dict]:
 
 #: scene kind -> builder of the scene and its solver options from a checked file
 BUILDERS = {"simple_shear": _simple_shear, "couette": _couette,
-            "couette_depth": _cylinder, "split_bottom": _cylinder}
+            "couette_depth": _cylinder, "split_bottom": _cylinder, "bowl": _cylinder}
 
 
 def scene_from_dict(data: dict, source: str | None = None) -> tuple[str, object, dict]:

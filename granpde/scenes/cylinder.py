@@ -10,8 +10,9 @@ pressure ``p_top``; by default it is frictionless and adiabatic (the standard st
 free surface; :meth:`Cylinder.lid_validity` says how far it holds).
 
 Scene kinds are builders of :class:`Cylinder` registered in :data:`KINDS`:
-``couette_depth`` (an annular Couette cell, inner cylinder rotating) and
-``split_bottom`` (the outer cylinder and the outer bottom ring rotating); a new kind is a
+``couette_depth`` (an annular Couette cell, inner cylinder rotating),
+``split_bottom`` (the outer cylinder and the outer bottom ring rotating) and ``bowl`` (a
+disc in the floor rotating, the rest of the cell at rest); a new kind is a
 builder and a line in the registry. Everything a scene decides reaches the kernels as
 run-time data, so a new number or a new patch structure compiles nothing.
 """
@@ -360,5 +361,38 @@ def split_bottom(model: Model, *, r_inner: float = 0.065, r_outer: float = 0.105
                     gravity, kind="split_bottom", **numerics)
 
 
+def bowl(model: Model, *, r_inner: float = 0.0, r_outer: float = 0.075,
+         r_disc: float = 0.06, height: float = 0.03, omega: float = 1.0,
+         diameter: float = 1e-3, density: float = 1500.0, p_top: float | None = None,
+         gravity: float = 9.81, inner: CellWall | None = None, outer: CellWall | None = None,
+         bottom: CellWall | None = None, top: CellWall = LID, **numerics) -> Cylinder:
+    """A disc-impeller bowl: a disc of radius ``r_disc`` in the floor turns at ``omega``;
+    the floor ring beyond it, the outer cylinder and the inner one (none if
+    ``r_inner = 0``) rest. ``bottom`` serves the disc (``bottom_disc``) and the ring
+    (``bottom_ring``; none if ``r_disc = r_outer``); walls no-slip by default. The
+    defaults are a free choice (a lab granulator's size at a low Froude number), not a
+    reproduction of one."""
+    if not r_inner < r_disc <= r_outer:
+        msg = (f"r_disc must lie in (r_inner, r_outer], got r_disc={r_disc}, "
+               f"r_inner={r_inner}, r_outer={r_outer}")
+        raise ValueError(msg)
+    if r_inner == 0 and inner is not None:
+        msg = "a full cylinder (r_inner = 0) has no inner wall: drop its conditions"
+        raise ValueError(msg)
+    floor = bottom or CellWall()
+    lid = _lid_pressure(p_top, model, numerics.get("fraction"), density, gravity, diameter)
+    whole = math.isclose(r_disc, r_outer, rel_tol=1e-12)
+    patches = [Patch("outer", 0.0, height, 0.0, outer or CellWall()),
+               Patch("bottom", r_inner, r_outer if whole else r_disc, omega, floor,
+                     "bottom_disc"),
+               Patch("top", r_inner, r_outer, 0.0, top)]
+    if not whole:
+        patches.insert(2, Patch("bottom", r_disc, r_outer, 0.0, floor, "bottom_ring"))
+    if r_inner > 0:
+        patches.insert(0, Patch("inner", 0.0, height, 0.0, inner or CellWall()))
+    return Cylinder(model, r_inner, r_outer, height, diameter, density, tuple(patches), lid,
+                    gravity, kind="bowl", **numerics)
+
+
 #: scene kinds: name -> builder of a Cylinder
-KINDS = {"couette_depth": couette_depth, "split_bottom": split_bottom}
+KINDS = {"couette_depth": couette_depth, "split_bottom": split_bottom, "bowl": bowl}

@@ -1,9 +1,10 @@
-"""The (r, z) scene kinds of the scene files: ``couette_depth`` and ``split_bottom``
+"""The (r, z) scene kinds of the scene files: ``couette_depth``, ``split_bottom`` and ``bowl``
 (:mod:`granpde.scenes.cylinder`), their sections declared once."""
 
 from __future__ import annotations
 
 import inspect
+from dataclasses import replace
 
 from .. import models
 from .._checks import MAX_ITER, MAX_TOL, MIN_TOL
@@ -50,6 +51,16 @@ def _geometry(split: bool) -> Section:
     names = tuple(k.name for k in keys)
     return Section("geometry", tuple(keys), "the cell: an annulus or a full cylinder with "
                    "depth", required=True, required_keys=names)
+
+
+def _bowl_geometry() -> Section:
+    """[geometry] of a bowl: the cell's and the disc's radius."""
+    cell = _geometry(False)
+    disc = Key("r_disc", NUMBER, "radius of the turning disc in the floor (r_inner < r_disc "
+               "<= r_outer; r_outer: the whole floor turns)", "m",
+               range=Range(0.0, MAX_RADIUS, low_open=True), example=0.06)
+    return replace(cell, keys=(*cell.keys, disc), required_keys=(*cell.required_keys,
+                                                                   "r_disc"))
 
 
 def _drive(part: str) -> Section:
@@ -118,6 +129,8 @@ NUMERICS = Section("numerics", (
 ), "grids and steady solver")
 
 _WALLS = tuple(_wall(side) for side in ("inner", "outer", "bottom", "top"))
+#: a bowl is never uniform in z: no planned solve
+_BOWL_NUMERICS = replace(NUMERICS, keys=tuple(k for k in NUMERICS.keys if k.name != "rtol"))
 KINDS = (
     Kind("couette_depth", "an annular Couette cell with depth under gravity, the inner "
          "cylinder turning (Henann and Kamrin's cell by default)",
@@ -127,4 +140,9 @@ KINDS = (
          "r_split turning", (_geometry(True), _drive("the outer cylinder and ring"),
                              GRAVITY, TOP, MATERIAL, *_WALLS, NUMERICS),
          "split_bottom_newtonian.toml", FAMILIES),
+    Kind("bowl", "a disc-impeller bowl: a disc of radius r_disc in the floor turning, the "
+         "floor ring, the cylinders and the lid at rest", (_bowl_geometry(),
+                                                         _drive("the disc"), GRAVITY, TOP,
+                                                         MATERIAL, *_WALLS, _BOWL_NUMERICS),
+         "bowl_mu_i.toml", FAMILIES),
 )

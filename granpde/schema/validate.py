@@ -310,7 +310,7 @@ def _high_order(v: ValidScene) -> str | None:
 
 _BOTH = ("simple_shear", "couette")
 #: every kind with grains ((r, z) cells included)
-_GRAINS = (*_BOTH, "couette_depth", "split_bottom")
+_GRAINS = (*_BOTH, "couette_depth", "split_bottom", "bowl")
 RULES = (
     Rule("diameter", f"the grain diameter lies in [{MIN_DIAMETER:g}, {MAX_DIAMETER:g}] m",
          _GRAINS, _diameter),
