@@ -361,8 +361,8 @@ def split_bottom(model: Model, *, r_inner: float = 0.065, r_outer: float = 0.105
                     gravity, kind="split_bottom", **numerics)
 
 
-def bowl(model: Model, *, r_inner: float = 0.0, r_outer: float = 0.075,
-         r_disc: float = 0.06, height: float = 0.03, omega: float = 1.0,
+def bowl(model: Model, *, r_inner: float = 0.0, r_outer: float = 0.08,
+         r_disc: float = 0.06, height: float = 0.04, omega: float = 1.0,
          diameter: float = 1e-3, density: float = 1500.0, p_top: float | None = None,
          gravity: float = 9.81, inner: CellWall | None = None, outer: CellWall | None = None,
          bottom: CellWall | None = None, top: CellWall = LID, **numerics) -> Cylinder:

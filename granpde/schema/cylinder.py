@@ -58,7 +58,7 @@ def _bowl_geometry() -> Section:
     cell = _geometry(False)
     disc = Key("r_disc", NUMBER, "radius of the turning disc in the floor (r_inner < r_disc "
                "<= r_outer; r_outer: the whole floor turns)", "m",
-               range=Range(0.0, MAX_RADIUS, low_open=True), example=0.06)
+               range=Range(0.0, MAX_RADIUS, low_open=True), example=0.07)
     return replace(cell, keys=(*cell.keys, disc), required_keys=(*cell.required_keys,
                                                                    "r_disc"))
 

@@ -78,7 +78,15 @@ def test_json_contract(tmp_path, capsys, kind, split, family, model):
     ({"kind": "split_bottom"}, "[geometry] needs r_split"),
     ({"cells_r": 3}, "cells_r must be an integer in [4, 1024]"),
     ({"model": "viscosity = -1.0"}, "viscosity must be > 0"),
-    ({"kind": "bowl"}, "kind must be one of"),
+    ({"kind": "bowl_of_soup"}, "kind must be one of"),
+    ({"kind": "bowl"}, "[geometry] needs r_disc"),
+    ({"kind": "bowl", "split": "r_disc = 0.2"}, "r_disc must lie in (r_inner, r_outer]"),
+    ({"kind": "bowl", "split": "r_disc = 0.05"}, "r_disc must lie in (r_inner, r_outer]"),
+    ({"kind": "bowl", "split": "r_disc = 0.0"}, "[geometry] r_disc must be a number in (0,"),
+    ({"kind": "bowl", "split": "r_split = 0.085"}, "unknown key 'r_split' in [geometry]"),
+    ({"split": "r_disc = 0.085"}, "unknown key 'r_disc' in [geometry]"),
+    ({"kind": "split_bottom", "split": "r_split = 0.085\nr_disc = 0.085"},
+     "unknown key 'r_disc' in [geometry]"),
     ({"family": "mu_i", "model": "", "kind": "split_bottom", "split": "r_split = 0.085\n"
       "[walls.bottom]\nslip = 'johnson_jackson'"}, "slip is not used by the mu_i family"),
 ])
