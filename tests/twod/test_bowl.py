@@ -1,6 +1,7 @@
 """The disc-impeller bowl: the Newtonian bowl against its exact Bessel series at second
 order, rigid rotation and rest exact for every family, the mirror image of a split-bottom
-cell, and the scene file through ``granpde solve``."""
+cell, the slow mu(I) bowl against the minimum-dissipation surface, and the scene file
+through ``granpde solve``."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from scipy.integrate import solve_ivp
 
 from granpde import core, models
 from granpde.analysis.cylinder import solve_cylinder
+from granpde.analysis.min_dissipation import SplitBottomCell, minimum_dissipation_surface
 from granpde.bench.exact_bowl import BowlSeries
 from granpde.cli import EXIT_BAD_INPUT, main
 from granpde.scenes.cylinder import CellWall, bowl, split_bottom
@@ -166,6 +168,36 @@ def test_bowl_is_the_mirror_image_of_a_split_bottom_cell(family):
     np.testing.assert_allclose(cup.nu, cell.nu, rtol=1e-10)
     assert abs(cup.torque_imbalance) < 1e-10, cup.torque
     assert cup.torque["bottom_disc"] < 0 < cup.torque["outer"]  # drives and is held back
+
+
+@pytest.mark.parametrize("fill", [0.5, 1.2])
+def test_mu_i_bowl_follows_the_minimum_dissipation_surface(fill):
+    """Local mu(I) turning slowly (I << 1 in the bulk) is near its rate-independent limit,
+    whose band is the mirrored minimum-dissipation surface, computed independently
+    (:mod:`granpde.analysis.min_dissipation`, no inner cylinder, split at r_disc): a
+    shallow bowl's surface turns with the disc out to that surface's centre R_c (within
+    one cell); a deep one's band closes over the disc below the lid (a covered band): the
+    surface rests over a turning dome."""
+    r_outer, r_disc, d = 0.04, 0.03, 1e-3
+    height = fill * r_disc
+    band = minimum_dissipation_surface(SplitBottomCell(
+        fill=height, split_radius=r_disc, inner_radius=0.0, outer_radius=r_outer,
+        lid_depth=0.1 * d), segments=128)
+    cells = 32
+    scene = bowl(models.mu_i(), r_outer=r_outer, r_disc=r_disc, height=height, omega=0.3,
+                 diameter=d, density=1500.0, fraction=0.6, cells_r=cells,
+                 cells_z=round(cells * height / r_outer))
+    sol = solve_cylinder(scene)
+    assert abs(sol.torque_imbalance) < 1e-10
+    surface = sol.surface("omega") / 0.3
+    assert band.covered == (fill > 1)
+    if band.covered:
+        assert surface.max() < 0.01, surface
+        assert sol.omega[0, 0] / 0.3 > 0.9  # the dome turns with the disc
+    else:
+        assert surface[0] > 0.99
+        centre = np.interp(0.5, surface[::-1], sol.r[::-1])
+        assert abs(centre - band.centre) < r_outer / cells, (centre, band.centre)
 
 
 # -- the scene file -------------------------------------------------------------------------
