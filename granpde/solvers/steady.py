@@ -17,6 +17,7 @@ into the next step (chord iterations). The whole loop is compiled
 
 from __future__ import annotations
 
+import inspect
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -29,14 +30,43 @@ from ..pdes.spec import SteadySpec
 from . import _compiled, _ptc, sparse_ptc
 from .transforms import Transforms
 
+#: the classes of :attr:`SteadyStateError.reason`
+REASONS = {
+    "no_steady_state": "no steady state exists for these parameters (the evidence is in "
+                       "the message)",
+    "round_off_floor": "the discrete equations cannot be solved below their round-off "
+                       "floor (its level is in the message)",
+    "outside_validity": "the state leaves the model's range of validity (which quantity, "
+                        "where)",
+    "not_converged": "the solver stopped without finding a steady state or evidence "
+                     "against one",
+}
+
 
 class SteadyStateError(RuntimeError):
-    """The steady solver did not converge; the message carries diagnostics."""
+    """The steady solver did not converge; the message carries diagnostics.
 
-    def __init__(self, message: str, history: list[float], worst: tuple[str, int] | None):
+    Attributes:
+        history: the residual norm at the start and after each step.
+        worst: field and cell of the largest residual where it stopped (None if not
+            finite).
+        reason: the class of the failure, a key of :data:`REASONS`.
+        unknowns: the solver's transformed unknowns where it stopped (None if unknown).
+        floor: the residual's round-off floor where it was measured (NaN otherwise).
+    """
+
+    def __init__(self, message: str, history: list[float], worst: tuple[str, int] | None,
+                 *, reason: str = "not_converged", unknowns: np.ndarray | None = None,
+                 floor: float = float("nan")):
+        if reason not in REASONS:
+            msg = f"reason must be one of {', '.join(REASONS)}, got {reason!r}"
+            raise ValueError(msg)
         super().__init__(message)
         self.history = history
         self.worst = worst
+        self.reason = reason
+        self.unknowns = unknowns
+        self.floor = floor
 
 
 @dataclass
@@ -59,6 +89,8 @@ class SteadyResult:
     problem: SteadyProblem | None = field(default=None, repr=False, compare=False)
     #: the solutions on the coarser grids of a grid sequence, coarsest first
     levels: list[SteadyResult] = field(default_factory=list, repr=False, compare=False)
+    #: the residual's round-off floor where the solver tested for one (NaN otherwise)
+    floor: float = float("nan")
 
     @property
     def state(self):
@@ -265,11 +297,12 @@ class SteadyProblem:
         return ab
 
     def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step,
-              method: str = "auto"):
+              local: bool = False, method: str = "auto"):
         """Run the loop from ``y`` (updated in place): ``(status, iterations, jacobians,
-        residual, history, seconds)``; ``method`` (:data:`METHODS`) picks the linear
-        algebra; the seconds are the loop's own (not the loading of its machine code, once
-        per process, from numba's disk cache)."""
+        residual, round-off floor, history, seconds)``; ``local``: local pseudo time steps
+        (1-D grids); ``method`` (:data:`METHODS`) picks the linear algebra; the seconds are
+        the loop's own (not the loading of its machine code, once per process, from
+        numba's disk cache); the floor is NaN where it was not measured (2-D grids)."""
         history = np.full(max_iter + 1, np.nan)
         path = self.linear_path(method)
         if path != "banded":
@@ -279,18 +312,18 @@ class SteadyProblem:
             status, iterations, jacobians, norm = sparse_ptc.ptc(
                 newton, y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau,
                 max_step=max_step, history=history)
-            return (status, iterations, jacobians, norm,
+            return (status, iterations, jacobians, norm, np.nan,
                     [float(v) for v in history[:iterations + 1]], time.perf_counter() - start)
         args = (self.rates.address, self.block.address, *self.args, self.fns, y,
                 *self._common(),
                 self.spec.stencil, self.reach, self.order_array, self.complements,
-                self.exact_field, self.central, tol, floor_tol, max_iter, dtau, max_step,
-                history)
+                self.exact_field, self.central, bool(local), tol, floor_tol, max_iter, dtau,
+                max_step, history)
         load(_ptc.ptc, args)
         start = time.perf_counter()
-        status, iterations, jacobians, norm = _ptc.ptc(*args)
+        status, iterations, jacobians, norm, floor = _ptc.ptc(*args)
         seconds = time.perf_counter() - start
-        return (status, iterations, jacobians, norm,
+        return (status, iterations, jacobians, norm, floor,
                 [float(v) for v in history[:iterations + 1]], seconds)
 
     def linear_path(self, method: str) -> str:
@@ -327,6 +360,14 @@ class SteadyProblem:
         return out
 
 
+def _first_guess(pde, prob: SteadyProblem) -> np.ndarray:
+    """A granpde PDE's first guess as arrays, with the packing gaps (complement rows) where
+    the problem takes them and ``initial_data`` gives them: a guess at a jammed state
+    rounds nu onto its bound."""
+    gaps = prob.complements and "gaps" in inspect.signature(pde.initial_data).parameters
+    return np.asarray(pde.initial_data(**({"gaps": True} if gaps else {})), dtype=float)
+
+
 def solve_steady(
     pde,
     state=None,
@@ -341,6 +382,7 @@ def solve_steady(
     order: int = 2,
     method: str = "auto",
     improve: bool | None = None,
+    local_dtau: bool = False,
 ) -> SteadyResult:
     """Steady state of ``pde`` from ``state`` (default: ``pde.initial_state()``).
 
@@ -374,6 +416,10 @@ def solve_steady(
             (it returns better data, e.g. some fields made exact for the others, or
             None); default: for its own first guess and for ``unknowns`` (a transfer
             between grids), not for a ``state`` (a warm start is close already).
+        local_dtau: local pseudo time steps, each unknown's scaled by its own relaxation
+            rate where that is faster than the time scale (see :func:`._ptc.ptc`): for
+            states with jammed or cold zones, whose rates are many decades faster than
+            the rest's; off by default (on ordinary cells it costs a few more steps).
 
     Raises:
         SteadyStateError: if it does not converge (with the residual history
@@ -381,6 +427,7 @@ def solve_steady(
     """
     warm = state is not None
     first = None  # a granpde PDE's start as arrays: no state object on the way
+    guess = False  # ... its own first guess (taken once the problem is set up)
     if isinstance(state, np.ndarray):
         if not hasattr(pde, "state_from_arrays"):
             msg = (f"state as an array needs a PDE with state_from_arrays(); give "
@@ -388,21 +435,26 @@ def solve_steady(
             raise ValueError(msg)
         first, state = np.asarray(state, dtype=float), None
     elif unknowns is None and state is None and hasattr(pde, "initial_data"):
-        first = np.asarray(pde.initial_data(), dtype=float)
+        guess = True
     elif state is None and (unknowns is None or not hasattr(pde, "state_from_arrays")):
         state = pde.initial_state()
     prob = SteadyProblem(pde, state, spec, order)
+    if guess:
+        first = _first_guess(pde, prob)
     if improve is None:  # a first guess or a transfer between grids; not a warm start
         improve = not warm
     improve = improve and order == 2 and hasattr(pde, "improve_guess")
     if unknowns is None:
         x = first if first is not None else np.asarray(state.data, dtype=float)
-        if x.size != prob.shape[0] * prob.shape[1]:
+        rows = prob.shape[0]  # + the packing gaps (complements) where the data holds them
+        if prob.complements and x.shape == (rows + prob.complements, prob.shape[1]):
+            rows = x.shape[0]
+        if x.size != rows * prob.shape[1]:
             msg = f"state must hold {prob.shape[0]} fields of {prob.shape[1]} cells, got " \
                   f"an array of shape {x.shape}"
             raise ValueError(msg)
-        prob.transforms.check_domain(x.reshape(prob.shape), prob.labels)
-        x = x.reshape(prob.shape)
+        x = x.reshape(rows, prob.shape[1])
+        prob.transforms.check_domain(x, prob.labels)
         better = pde.improve_guess(np.ascontiguousarray(x)) if improve else None
         y = prob.transforms.to_y(x if better is None else better)
     else:
@@ -410,17 +462,19 @@ def solve_steady(
         if not np.all(np.isfinite(y)):
             msg = "unknowns must be finite"
             raise ValueError(msg)
-        better = pde.improve_guess(prob.transforms.to_x(y)[0]) if improve else None
-        if better is not None:
-            y = prob.transforms.to_y(better)
+        if improve:  # the data with the packing gaps the unknowns hold (complement rows)
+            x = prob.transforms.to_x(y, prob.complements)[0]
+            better = pde.improve_guess(np.ascontiguousarray(x))
+            if better is not None:
+                y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
     prob.meet_constraint(y, tol)
-    status, iterations, jacobians, norm, history, seconds = prob.solve(
+    status, iterations, jacobians, norm, floor, history, seconds = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
-        method=method)
+        local=local_dtau, method=method)
     if status in (_ptc.CONVERGED, _ptc.STALLED):
         return SteadyResult(None, norm, iterations, seconds, history, jacobians,
-                            status == _ptc.STALLED, y, prob)
+                            status == _ptc.STALLED, y, prob, floor=float(floor))
     prob.residual(y)  # the diagnostics of the state where it stopped
     worst = prob.worst() if np.all(np.isfinite(prob.scaled)) else None
     where = f" in {worst[0]} at cell {worst[1]}" if worst else ""
@@ -431,4 +485,4 @@ def solve_steady(
     else:
         msg = (f"no steady state after {max_iter} iterations: max residual {norm:.3g}{where}; "
                f"history {trail}")
-    raise SteadyStateError(msg, history, worst)
+    raise SteadyStateError(msg, history, worst, unknowns=y, floor=float(floor))
