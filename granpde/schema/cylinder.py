@@ -141,8 +141,7 @@ KINDS = (
                              GRAVITY, TOP, MATERIAL, *_WALLS, NUMERICS),
          "split_bottom_newtonian.toml", FAMILIES),
     Kind("bowl", "a disc-impeller bowl: a disc of radius r_disc in the floor turning, the "
-         "floor ring, the cylinders and the lid at rest", (_bowl_geometry(),
-                                                         _drive("the disc"), GRAVITY, TOP,
-                                                         MATERIAL, *_WALLS, _BOWL_NUMERICS),
-         "bowl_mu_i.toml", FAMILIES),
+         "floor ring, the cylinders and the lid at rest",
+         (_bowl_geometry(), _drive("the disc"), GRAVITY, TOP, MATERIAL, *_WALLS,
+          _BOWL_NUMERICS), "bowl_mu_i.toml", FAMILIES),
 )

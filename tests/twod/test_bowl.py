@@ -150,22 +150,31 @@ def test_resting_kinetic_bowl_is_the_column_balance():
     assert 1.85 < order < 2.2, errors
 
 
-@pytest.mark.parametrize("family", ["ktgf", "divergence"])
+@pytest.mark.parametrize("family", ["ktgf", "divergence", "mu_i"])
 def test_bowl_is_the_mirror_image_of_a_split_bottom_cell(family):
     """omega -> Omega - omega maps the bowl (disc turning, ring and wall at rest) onto the
     split-bottom cell without an inner cylinder split at r_disc (disc at rest, ring and
-    wall turning), with Johnson-Jackson walls: the map keeps every shear rate and slip
-    speed, so T, nu and p are the same and the angular velocities add up to Omega."""
+    wall turning): the map keeps every shear rate and slip speed, so (Johnson-Jackson
+    walls for the kinetic families, no slip for mu(I) at the same regularisation) T, nu
+    and p are the same and the angular velocities add up to Omega."""
     model = models.build(family)
     omega, r_disc = 30.0, 0.03
-    cup = solve_cylinder(bowl(model, r_disc=r_disc, omega=omega, outer=JJ, bottom=JJ,
-                              **KINETIC), tol=TOL)
+    options = dict(KINETIC)
+    if model.is_kinetic:
+        walls, wall = {"outer": JJ, "bottom": JJ}, JJ
+    else:  # the default regularisation follows each scene's fastest wall: give one
+        walls, wall = {}, CellWall()
+        options["shear_rate_reg"] = 1e-2
+    cup = solve_cylinder(bowl(model, r_disc=r_disc, omega=omega, **walls, **options),
+                         tol=TOL)
     cell = solve_cylinder(split_bottom(model, r_inner=0.0, r_split=r_disc, omega=omega,
-                                       wall=JJ, **KINETIC), tol=TOL)
+                                       wall=wall, **options), tol=TOL)
     assert np.ptp(cup.omega) > 0.25 * omega  # a real shear flow, not a rigid one
     np.testing.assert_allclose(cup.omega + cell.omega, omega, rtol=1e-10)
-    np.testing.assert_allclose(cup.temperature, cell.temperature, rtol=1e-9)
+    if model.is_kinetic:
+        np.testing.assert_allclose(cup.temperature, cell.temperature, rtol=1e-9)
     np.testing.assert_allclose(cup.nu, cell.nu, rtol=1e-10)
+    np.testing.assert_allclose(cup.shear_rate, cell.shear_rate, rtol=1e-8)
     assert abs(cup.torque_imbalance) < 1e-10, cup.torque
     assert cup.torque["bottom_disc"] < 0 < cup.torque["outer"]  # drives and is held back
 
