@@ -110,7 +110,7 @@ def test_unknown_scene_kind(tmp_path, capsys):
     path.write_text(path.read_text().replace('"simple_shear"', '"vortex"'))
     assert cli.main(["solve", str(path)]) == 2
     assert ("[scene] kind must be one of \"simple_shear\", \"couette\", \"couette_depth\", "
-            "\"split_bottom\", got 'vortex'") in \
+            "\"split_bottom\", \"bowl\", got 'vortex'") in \
         capsys.readouterr().err
 
 
