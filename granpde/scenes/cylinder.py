@@ -25,11 +25,16 @@ from typing import ClassVar
 
 import numpy as np
 
-from .._checks import check_positive, check_range, check_scalar
+from .._checks import check_choice, check_positive, check_range, check_scalar
 from ..models import Model
 from .couette import MAX_SPEED, MIN_GAP_DIAMETERS, SLIP_CONDITIONS, Wall
 
 SIDES = ("inner", "outer", "bottom", "top")
+#: wall conditions of the nonlocal family's fluidity: no flux (Henann and Kamrin's) or the
+#: wall cell's local fluidity at the wall
+FLUIDITY_CONDITIONS = ("zero_flux", "local")
+#: the families that use the scene's shear_rate_reg
+REGULARISED = ("mu_i", "nonlocal")
 #: smallest number of cells in each direction (wall values extrapolate over two cells)
 MIN_CELLS = 4
 
@@ -37,12 +42,15 @@ MIN_CELLS = 4
 @dataclass(frozen=True)
 class CellWall(Wall):
     """Conditions of one wall patch: :class:`~granpde.scenes.couette.Wall` plus
-    ``slip = "frictionless"`` (zero shear stress, the lid's condition)."""
+    ``slip = "frictionless"`` (zero shear stress, the lid's condition) and, for the
+    nonlocal family, the ``fluidity`` condition (:data:`FLUIDITY_CONDITIONS`)."""
 
+    fluidity: str = "zero_flux"
     SLIPS: ClassVar[tuple[str, ...]] = (*SLIP_CONDITIONS, "frictionless")
 
     def __post_init__(self):
         super().__post_init__()
+        check_choice("fluidity", self.fluidity, FLUIDITY_CONDITIONS)
         if self.slip == "frictionless" and self.temperature == "johnson_jackson":
             msg = ("a frictionless wall has no Johnson-Jackson heat flux (no slip work); use "
                    "temperature = 'adiabatic' or 'fixed'")
@@ -53,9 +61,23 @@ class CellWall(Wall):
         """Whether the conditions need a granular temperature (kinetic families)."""
         return self.slips or self.temperature != "adiabatic"
 
+    def describe(self) -> dict:
+        out = super().describe()
+        if self.fluidity != "zero_flux":
+            out["fluidity"] = self.fluidity
+        return out
+
 
 #: the default lid: zero shear stress, no heat flux
 LID = CellWall("frictionless")
+#: the walls a kind puts on a side unless told otherwise (others: no slip, adiabatic)
+DEFAULT_WALLS = {"couette_depth": {"bottom": CellWall("frictionless"), "top": LID},
+                 "split_bottom": {"top": LID}}
+
+
+def default_wall(kind: str, side: str) -> CellWall:
+    """The wall of ``side`` that the builder of ``kind`` uses unless given one."""
+    return DEFAULT_WALLS.get(kind, {}).get(side, CellWall())
 
 
 @dataclass(frozen=True)
@@ -105,9 +127,11 @@ class Cylinder:
         gravity: g along -z [m/s^2] (0 allowed).
         cells_r, cells_z: grid cells in r and z.
         fraction: solids fraction of the hydrostatic pressure of the mu(I) and Newtonian
-            families (default: the model's nu_max).
-        shear_rate_reg: regularisation of the mu(I) viscosity [1/s] (default 1e-3 of
-            the drive's shear rate, speed_scale / gap).
+            families (default: the model's nu_max; the nonlocal family's is its model's
+            packing_fraction, not given here).
+        shear_rate_reg: regularisation of the mu(I) viscosity, and the nonlocal flow
+            rule's fluidity floor g_min (viscosity p / (g + g_min)) [1/s] (default 1e-3
+            of the drive's shear rate, speed_scale / gap).
         radial_mobility: the dimensionless mobility of the solids' column flux (kinetic
             families; sets only how fast the column relaxes, not the steady state).
         kind: the builder that made it (for the record).
@@ -155,6 +179,10 @@ class Cylinder:
             if not isinstance(n, int) or isinstance(n, bool) or n < MIN_CELLS:
                 msg = f"{name} must be an integer >= {MIN_CELLS}, got {n!r}"
                 raise ValueError(msg)
+        if self.fraction is not None and self.model.family == "nonlocal":
+            msg = ("fraction does not apply to the nonlocal family: its packing is uniform, "
+                   "the model's packing_fraction")
+            raise ValueError(msg)
         if self.fraction is not None:
             frac = check_scalar("fraction", self.fraction)
             check_range("fraction", frac, 0.0, self.model.nu_max, low_open=True)
@@ -199,6 +227,10 @@ class Cylinder:
             if p.wall.kinetic_only and not kinetic:
                 msg = (f"patch {p.label!r}: the {self.model.family} family has no granular "
                        "temperature: its walls are no_slip or frictionless and adiabatic")
+                raise ValueError(msg)
+            if p.wall.fluidity != "zero_flux" and self.model.family != "nonlocal":
+                msg = (f"patch {p.label!r}: fluidity = {p.wall.fluidity!r} needs the nonlocal "
+                       f"family (the {self.model.family} family has no fluidity field)")
                 raise ValueError(msg)
         if kinetic and self.model.restitution >= 1.0 and not any(
                 p.wall.temperature == "fixed" or (p.wall.temperature == "johnson_jackson"
@@ -274,7 +306,8 @@ class Cylinder:
 
     @property
     def regularisation(self) -> float:
-        """The mu(I) viscosity's regularisation shear rate [1/s]."""
+        """The mu(I) viscosity's regularisation shear rate, the nonlocal fluidity floor
+        [1/s]."""
         if self.shear_rate_reg is not None:
             return self.shear_rate_reg
         return 1e-3 * self.speed_scale / self.gap
@@ -300,7 +333,8 @@ class Cylinder:
             "height": self.height, "diameter": self.diameter, "density": self.density,
             "gravity": self.gravity, "p_top": self.p_top, "cells_r": self.cells_r,
             "cells_z": self.cells_z, "fraction": self.hydrostatic_fraction,
-            "shear_rate_reg": self.regularisation if self.model.family == "mu_i" else None,
+            "shear_rate_reg": self.regularisation if self.model.family in REGULARISED
+            else None,
             "radial_mobility": self.radial_mobility,
             "patches": {p.label: p.describe() for p in self.patches},
             "lid": self.lid_validity(), "model": self.model.describe(),
@@ -329,10 +363,12 @@ def couette_depth(model: Model, *, r_inner: float = 0.060, r_outer: float = 0.08
     cells_z, fraction, shear_rate_reg, radial_mobility.
     """
     lid = _lid_pressure(p_top, model, numerics.get("fraction"), density, gravity, diameter)
-    patches = (Patch("inner", 0.0, height, omega, inner or CellWall()),
-               Patch("outer", 0.0, height, 0.0, outer or CellWall()),
-               Patch("bottom", r_inner, r_outer, 0.0, bottom or CellWall("frictionless")),
-               Patch("top", r_inner, r_outer, 0.0, top))
+    walls = {side: given or default_wall("couette_depth", side) for side, given in
+             (("inner", inner), ("outer", outer), ("bottom", bottom), ("top", top))}
+    patches = (Patch("inner", 0.0, height, omega, walls["inner"]),
+               Patch("outer", 0.0, height, 0.0, walls["outer"]),
+               Patch("bottom", r_inner, r_outer, 0.0, walls["bottom"]),
+               Patch("top", r_inner, r_outer, 0.0, walls["top"]))
     return Cylinder(model, r_inner, r_outer, height, diameter, density, patches, lid, gravity,
                     kind="couette_depth", **numerics)
 

@@ -77,7 +77,8 @@ class SparseNewton:
         self.fresh = self.exact is not None
         reuse = len(problem.grid_shape) == 2 and nf * nc >= REUSE_UNKNOWNS
         self.system = SparseSystem(self.indptr, self.indices, bordered=self.bordered,
-                                   krylov=krylov, order=order, reuse=reuse)
+                                   krylov=krylov, order=order, reuse=reuse,
+                                   pivot=spec.pivot_threshold)
         self.method = "krylov" if krylov else "direct"
         self.row = np.zeros(nf * nc)
         self.central = problem.central
