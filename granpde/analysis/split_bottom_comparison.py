@@ -1,9 +1,10 @@
 """The split-bottom comparison: every family in Fenistein's cell against the experiments.
 
-:func:`run_split_bottom` solves the split-bottom cell (:func:`granpde.scenes.cylinder.
-split_bottom`, Fenistein and van Hecke's geometry) for every family of
-:class:`SplitBottomSetup` at the reference fills, each fill warm-started from the last one
-solved (a cold start where that fails), and at one fill under Omega x 10 and Omega / 10.
+:func:`run_split_bottom` solves the split-bottom cell
+(:func:`granpde.scenes.cylinder.split_bottom`, Fenistein and van Hecke's geometry) for every
+family of :class:`SplitBottomSetup` at the reference fills, each fill warm-started from the
+last one solved (a cold start where that fails), and at one fill under Omega x 10 and
+Omega / 10.
 Each family's numbers (:mod:`granpde.analysis.split_bottom`: the error-function fit of the
 surface profile, its 10-90 % width, the band's path in depth) are judged against the facts
 of :mod:`granpde.experiments.split_bottom`. A solve that fails is kept as a

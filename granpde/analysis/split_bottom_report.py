@@ -1,5 +1,5 @@
-"""Tables and files of the split-bottom comparison (:mod:`granpde.analysis.
-split_bottom_comparison`).
+"""Tables and files of the split-bottom comparison
+(:mod:`granpde.analysis.split_bottom_comparison`).
 
 :func:`summary_text` is what ``granpde compare --scene split_bottom`` prints;
 :func:`write_report` writes it (``summary.txt``) with ``summary.csv`` (one row per
