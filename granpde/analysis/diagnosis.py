@@ -51,8 +51,11 @@ FROZEN = 1e-16
 #: a cell that has stopped shearing (T ~ (d shear rate)^2: shear rates below 1e-5 V / gap)
 STOPPED = 1e-10
 #: a swing of nu by this fraction of its range between neighbouring extrema counts as a
-#: dense layer (cluster) of the profile
+#: dense layer (cluster) of the profile ...
 PROMINENCE = 0.2
+#: ... and by at least this much of nu itself: wiggles of a profile packed near nu_max
+#: everywhere (0.61-0.63) are no clusters
+LAYER_SWING = 0.05
 
 
 @dataclass(frozen=True)
@@ -82,8 +85,8 @@ def least_pressure(scene, rate: float) -> tuple[float, float]:
 def dense_layers(nu: np.ndarray) -> int:
     """The number of dense layers inside a profile: interior maxima of nu, each set apart
     from its neighbours by dips of at least :data:`PROMINENCE` of the profile's range (a
-    profile dense at a wall and loose at the other has none)."""
-    span = float(np.max(nu) - np.min(nu))
+    profile dense at a wall and loose at the other has none), and by :data:`LAYER_SWING`."""
+    span = max(float(np.max(nu) - np.min(nu)), LAYER_SWING / PROMINENCE)
     layers, rising, at = 0, True, 0
     for i in range(1, nu.size):
         if (nu[i] > nu[at]) == rising:

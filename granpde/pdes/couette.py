@@ -27,6 +27,10 @@ from .spec import FieldSpec, SteadySpec
 FIELDS = ("u_theta", "temperature", "nu")
 #: the band guess's temperature falls at most this many decades across the gap
 BAND_DECADES = 250.0
+#: a projected velocity (:meth:`CouettePDE.improve_guess`) faster than this times the
+#: fastest wall (at the outer radius) is no improvement: the steady angular velocity lies
+#: between the walls'
+WALL_SPEED_BOUND = 2.0
 
 
 class CouettePDE(GranularPDEBase):
@@ -195,10 +199,17 @@ class CouettePDE(GranularPDEBase):
         """A first guess for the steady solver with u made steady for its T and nu (the
         momentum equations solved exactly: :func:`.couette_kernel.project_momentum`), for
         models with friction, whose plug's rates follow the regularisation; None for
-        the others (nothing to improve)."""
+        the others (nothing to improve); None too where the projected u is not finite or
+        leaves the range the walls bound (|u| above :data:`WALL_SPEED_BOUND` times the
+        fastest wall's speed at the outer radius): an absurd projection, as a fill deep in
+        a steep frictional pressure gives (u of 1e12 m/s), is a worse start than none."""
         if not self.scene.model.has_friction:
             return None
-        return self.project_momentum(data)
+        out = self.project_momentum(data)
+        s = self.scene
+        bound = WALL_SPEED_BOUND * max(abs(s.wall_speed), abs(s.outer_speed)) * (
+            s.r_outer / s.r_inner)
+        return out if np.all(np.isfinite(out[0])) and np.max(np.abs(out[0])) <= bound else None
 
     def project_momentum(self, data: np.ndarray) -> np.ndarray:
         """A copy of ``data`` (u, T, nu and optionally the packing gaps) with u steady for

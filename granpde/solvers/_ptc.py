@@ -16,7 +16,7 @@ from ..pdes.spec import block_at, rates_at
 from . import banded
 from ._compiled import banded_jacobian, constraint_row, residual
 
-CONVERGED, STALLED, MAX_ITER, COLLAPSED = 0, 1, 2, 3
+CONVERGED, STALLED, MAX_ITER, COLLAPSED, HELD = 0, 1, 2, 3, 4
 STALL = 8  # steps without halving the best residual that count as a stall
 STEP_TOL = 1e-9  # a plain Newton step below this (in the transformed unknowns) is converged
 MAX_INNER = 10  # Newton iterations per pseudo-time step
@@ -27,12 +27,26 @@ CENTRAL_CELLS = 1024  # finer grids get central-difference Jacobians by default
 #: rate of the Couette cells (~1e-2): steps are Newton steps, a chord step keeps its factors
 NEWTON_DTAU = 1e8
 MAX_DTAU = 1e14
+#: a loop whose pseudo time step stays below HELD_DTAU (time scales) for HELD_STEPS
+#: accepted steps without halving its residual stops (HELD): its steps change nothing
+#: (Newton does not converge the implicit step at any larger one), and the 300
+#: iterations that follow would report a residual history flat for hundreds of steps
+HELD_DTAU, HELD_STEPS = 1e-6, 30
 #: a residual within this factor of its round-off floor (:func:`round_off_floor`) is at
 #: that floor (the diagnosis of a failure); such a state is NOT accepted above
 #: ``floor_tol``: on the wide dense-limit hard case, states whose Newton correction was
 #: below STEP_TOL at their floor held stresses 5-60 % off the exact one (64-512 cells)
 FLOOR_FACTOR = 10.0
 _EPS = np.finfo(np.float64).eps
+
+
+@njit(cache=True)
+def held(count, since, dtau, norm):
+    """The hold counter after a step (and the residual it counts from): steps at a pseudo
+    time step below HELD_DTAU that have not halved the residual since the hold began."""
+    if dtau < HELD_DTAU and norm > 0.5 * since:
+        return count + 1, since
+    return 0, norm
 
 
 @njit(cache=True)
@@ -83,7 +97,8 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     steps by ``dtau`` of its own relaxation time, so one stiff cell (a jammed or a cold
     one) does not hold the pseudo time step of all the others down.
 
-    Returns ``(status, iterations, jacobians, residual norm, round-off floor)`` (the
+    Returns ``(status, iterations, jacobians, residual norm, round-off floor)`` (HELD: the
+    pseudo time step stayed below HELD_DTAU for HELD_STEPS steps without progress; the
     floor at the last stall test or where it stopped unconverged, NaN otherwise);
     ``history`` receives the norm at the start and after each step. A state whose
     residual stopped falling is accepted (STALLED) where its residual is below
@@ -150,6 +165,7 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     jac_at_start = True  # the Jacobian was taken at the start of this step
     chord = False  # the last step went fast: start the next with its Jacobian
     best, stall = norm, 0
+    hold, hold_from = 0, norm
     floor = np.nan
     lu_jacobians, lu_dtau, lu_denom = 0, 0.0, 1.0  # what the factors in lu are of
     for iteration in range(1, max_iter + 1):
@@ -254,5 +270,8 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
         history[iteration] = norm
         work = inner - 2 if stale else inner  # a chord start costs about two passes
         dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), MAX_DTAU)
+        hold, hold_from = held(hold, hold_from, dtau, norm)
+        if hold >= HELD_STEPS:
+            return HELD, iteration, jacobians + 1, norm, newton_size()[1]
     floor = newton_size()[1]  # for the diagnosis of the failure
     return MAX_ITER, max_iter, jacobians + 1, norm, floor

@@ -24,6 +24,8 @@ from ._ptc import (
     CHORD_RATE,
     COLLAPSED,
     CONVERGED,
+    HELD,
+    HELD_STEPS,
     MAX_DTAU,
     MAX_INNER,
     MAX_ITER,
@@ -31,6 +33,7 @@ from ._ptc import (
     STALL,
     STALLED,
     STEP_TOL,
+    held,
 )
 from .sparse_jacobian import coloured_jacobian, exact_jacobian, pattern
 from .sparse_linear import KRYLOV_UNKNOWNS, REUSE_RTOL, Singular, SparseSystem
@@ -159,6 +162,7 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
     newton.jacobian(y)
     jac_at_start, chord = True, False
     best, stall = norm, 0
+    hold, hold_from = 0, norm
     lu_jacobians, lu_dtau = 0, 0.0
     for iteration in range(1, max_iter + 1):
         stalled = False
@@ -243,4 +247,7 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
         history[iteration] = norm
         work = inner - 2 if stale else inner
         dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), MAX_DTAU)
+        hold, hold_from = held(hold, hold_from, dtau, norm)
+        if hold >= HELD_STEPS:
+            return HELD, iteration, jacobians, norm
     return MAX_ITER, max_iter, jacobians, norm

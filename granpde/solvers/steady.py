@@ -482,6 +482,11 @@ def solve_steady(
     if status == _ptc.COLLAPSED:
         msg = (f"pseudo time step collapsed after {iterations} iterations; "
                f"max residual {norm:.3g}{where}; history {trail}")
+    elif status == _ptc.HELD:
+        msg = (f"pseudo time step held below {_ptc.HELD_DTAU:g} time scales for the last "
+               f"{_ptc.HELD_STEPS} of {iterations} steps without halving the residual (Newton "
+               f"does not converge a longer implicit step; these change nothing): max "
+               f"residual {norm:.3g}{where}; history {trail}")
     else:
         msg = (f"no steady state after {max_iter} iterations: max residual {norm:.3g}{where}; "
                f"history {trail}")
