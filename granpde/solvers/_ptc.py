@@ -31,7 +31,7 @@ MAX_DTAU = 1e14
 #: accepted steps without halving its residual stops (HELD): its steps change nothing
 #: (Newton does not converge the implicit step at any larger one), and the 300
 #: iterations that follow would report a residual history flat for hundreds of steps
-HELD_DTAU, HELD_STEPS = 1e-6, 30
+HELD_DTAU, HELD_STEPS = 1e-4, 30
 #: a residual within this factor of its round-off floor (:func:`round_off_floor`) is at
 #: that floor (the diagnosis of a failure); such a state is NOT accepted above
 #: ``floor_tol``: on the wide dense-limit hard case, states whose Newton correction was
