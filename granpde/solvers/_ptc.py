@@ -97,7 +97,8 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     steps by ``dtau`` of its own relaxation time, so one stiff cell (a jammed or a cold
     one) does not hold the pseudo time step of all the others down.
 
-    Returns ``(status, iterations, jacobians, residual norm, round-off floor)`` (HELD: the
+    Returns ``(status, iterations, jacobians, residual norm, round-off floor, last pseudo
+    time step)`` (HELD: the
     pseudo time step stayed below HELD_DTAU for HELD_STEPS steps without progress; the
     floor at the last stall test or where it stopped unconverged, NaN otherwise);
     ``history`` receives the norm at the start and after each step. A state whose
@@ -159,7 +160,7 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     norm = evaluate(y)
     history[0] = norm
     if norm < tol:
-        return CONVERGED, 0, 0, norm, np.nan  # a warm start that is steady already
+        return CONVERGED, 0, 0, norm, np.nan, dtau  # a warm start that is steady already
     jacobians = 1
     jacobian(y)  # at y: valid for the first step and its retries
     jac_at_start = True  # the Jacobian was taken at the start of this step
@@ -180,7 +181,7 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
             stall = 0
         if norm < tol or stalled:
             return (STALLED if stalled and norm >= tol else CONVERGED), iteration - 1, \
-                jacobians, norm, floor
+                jacobians, norm, floor, dtau
         y0[:] = y
         r0[:] = res
         while True:
@@ -255,7 +256,7 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
                 size, floor = newton_size()  # the floor: for the diagnosis of a failure
                 stalled = norm < floor_tol and size < STEP_TOL
                 return (STALLED if stalled else COLLAPSED), iteration - 1, jacobians, norm, \
-                    floor
+                    floor, dtau
         jac_at_start = False
         last_norm = norm
         norm = np.max(np.abs(scaled))
@@ -272,6 +273,6 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
         dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), MAX_DTAU)
         hold, hold_from = held(hold, hold_from, dtau, norm)
         if hold >= HELD_STEPS:
-            return HELD, iteration, jacobians + 1, norm, newton_size()[1]
+            return HELD, iteration, jacobians + 1, norm, newton_size()[1], dtau
     floor = newton_size()[1]  # for the diagnosis of the failure
-    return MAX_ITER, max_iter, jacobians + 1, norm, floor
+    return MAX_ITER, max_iter, jacobians + 1, norm, floor, dtau

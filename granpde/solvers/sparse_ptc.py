@@ -152,12 +152,13 @@ class SparseNewton:
 
 def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, history):
     """Steady state of R(y) = 0 from ``y`` (updated in place): the loop of
-    :func:`._ptc.ptc`. Returns ``(status, iterations, jacobians, residual norm)``."""
+    :func:`._ptc.ptc`. Returns ``(status, iterations, jacobians, residual norm, last pseudo
+    time step)``."""
     newton.tol = tol
     norm = newton.residual(y)
     history[0] = norm
     if norm < tol:
-        return CONVERGED, 0, 0, norm  # a warm start that is steady already
+        return CONVERGED, 0, 0, norm, dtau  # a warm start that is steady already
     jacobians = 1
     newton.jacobian(y)
     jac_at_start, chord = True, False
@@ -175,7 +176,7 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
             stall = 0
         if norm < tol or stalled:
             return (STALLED if stalled and norm >= tol else CONVERGED), iteration - 1, \
-                jacobians, norm
+                jacobians, norm, dtau
         y0, r0 = y.copy(), newton.res.copy()
         while True:
             ok, inner, have_lu, last, stale = False, 0, False, np.inf, False
@@ -233,8 +234,8 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
                     jacobians += 1
                     lu_jacobians = 0
                     if newton.newton_size(y) < STEP_TOL:
-                        return STALLED, iteration - 1, jacobians, norm
-                return COLLAPSED, iteration - 1, jacobians, norm
+                        return STALLED, iteration - 1, jacobians, norm, dtau
+                return COLLAPSED, iteration - 1, jacobians, norm, dtau
         jac_at_start = False
         last_norm = norm
         norm = float(np.max(np.abs(newton.p.scaled)))
@@ -249,5 +250,5 @@ def ptc(newton: SparseNewton, y, *, tol, floor_tol, max_iter, dtau, max_step, hi
         dtau = min(dtau * (10.0 if work <= 2 else 3.0 if work <= 4 else 1.0), MAX_DTAU)
         hold, hold_from = held(hold, hold_from, dtau, norm)
         if hold >= HELD_STEPS:
-            return HELD, iteration, jacobians, norm
-    return MAX_ITER, max_iter, jacobians, norm
+            return HELD, iteration, jacobians, norm, dtau
+    return MAX_ITER, max_iter, jacobians, norm, dtau

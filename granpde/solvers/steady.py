@@ -299,21 +299,23 @@ class SteadyProblem:
     def solve(self, y: np.ndarray, *, tol, floor_tol, max_iter, dtau, max_step,
               local: bool = False, method: str = "auto"):
         """Run the loop from ``y`` (updated in place): ``(status, iterations, jacobians,
-        residual, round-off floor, history, seconds)``; ``local``: local pseudo time steps
-        (1-D grids); ``method`` (:data:`METHODS`) picks the linear algebra; the seconds are
-        the loop's own (not the loading of its machine code, once per process, from
-        numba's disk cache); the floor is NaN where it was not measured (2-D grids)."""
+        residual, round-off floor, history, seconds, last pseudo time step)``; ``local``:
+        local pseudo time steps (1-D grids); ``method`` (:data:`METHODS`) picks the linear
+        algebra; the seconds are the loop's own (not the loading of its machine code, once
+        per process, from numba's disk cache); the floor is NaN where it was not measured
+        (2-D grids)."""
         history = np.full(max_iter + 1, np.nan)
         path = self.linear_path(method)
         if path != "banded":
             newton = sparse_ptc.SparseNewton(self, "direct" if path == "sparse" else
                                              "krylov" if path == "krylov" else "auto")
             start = time.perf_counter()
-            status, iterations, jacobians, norm = sparse_ptc.ptc(
+            status, iterations, jacobians, norm, last = sparse_ptc.ptc(
                 newton, y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau,
                 max_step=max_step, history=history)
             return (status, iterations, jacobians, norm, np.nan,
-                    [float(v) for v in history[:iterations + 1]], time.perf_counter() - start)
+                    [float(v) for v in history[:iterations + 1]], time.perf_counter() - start,
+                    last)
         args = (self.rates.address, self.block.address, *self.args, self.fns, y,
                 *self._common(),
                 self.spec.stencil, self.reach, self.order_array, self.complements,
@@ -321,10 +323,10 @@ class SteadyProblem:
                 max_step, history)
         load(_ptc.ptc, args)
         start = time.perf_counter()
-        status, iterations, jacobians, norm, floor = _ptc.ptc(*args)
+        status, iterations, jacobians, norm, floor, last = _ptc.ptc(*args)
         seconds = time.perf_counter() - start
         return (status, iterations, jacobians, norm, floor,
-                [float(v) for v in history[:iterations + 1]], seconds)
+                [float(v) for v in history[:iterations + 1]], seconds, last)
 
     def linear_path(self, method: str) -> str:
         """``"banded"`` (1-D grids), ``"sparse"`` (direct), ``"krylov"`` or, for
@@ -469,7 +471,7 @@ def solve_steady(
                 y = prob.transforms.to_y(better)
     y = np.ascontiguousarray(y)
     prob.meet_constraint(y, tol)
-    status, iterations, jacobians, norm, floor, history, seconds = prob.solve(
+    status, iterations, jacobians, norm, floor, history, seconds, last = prob.solve(
         y, tol=tol, floor_tol=floor_tol, max_iter=max_iter, dtau=dtau, max_step=max_step,
         local=local_dtau, method=method)
     if status in (_ptc.CONVERGED, _ptc.STALLED):
@@ -488,6 +490,6 @@ def solve_steady(
                f"does not converge a longer implicit step; these change nothing): max "
                f"residual {norm:.3g}{where}; history {trail}")
     else:
-        msg = (f"no steady state after {max_iter} iterations: max residual {norm:.3g}{where}; "
-               f"history {trail}")
+        msg = (f"no steady state after {max_iter} iterations (the last pseudo time step "
+               f"{last:.3g} time scales): max residual {norm:.3g}{where}; history {trail}")
     raise SteadyStateError(msg, history, worst, unknowns=y, floor=float(floor))

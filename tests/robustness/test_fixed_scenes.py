@@ -82,3 +82,17 @@ def test_wiggles_of_a_packed_profile_are_no_dense_layers():
     x = np.linspace(0.0, 1.0, 64)
     assert dense_layers(0.62 + 0.01 * np.sin(10 * np.pi * x)) == 0
     assert dense_layers(0.5 + 0.1 * np.sin(6 * np.pi * x)) == 3  # real layers still count
+
+
+def test_a_loop_out_of_iterations_reports_its_last_pseudo_time_step(sample, tmp_path):
+    # scene 70's second-order cell on 32 cells: the other flat history of the sample, not a
+    # held step: Newton converges each implicit step of ~0.8 time scales only in ~9
+    # iterations, so the step does not grow and the residual falls ~0.2 % a step
+    scene = _scene(sample, 70, tmp_path)
+    assert scene.cells == 32
+    with pytest.raises(SteadyStateError, match="after 300 iterations") as info:
+        solve_steady(CouettePDE(scene))
+    last = float(str(info.value).split("the last pseudo time step ")[1].split()[0])
+    assert _ptc.HELD_DTAU < last < _ptc.NEWTON_DTAU
+    history = info.value.history
+    assert 0.9 * history[-50] < history[-1] < history[-50]  # falling, far too slowly
