@@ -98,9 +98,9 @@ def ptc(rates_address, block_address, a, b, c, w, fns, y, kinds, scale, upper, t
     one) does not hold the pseudo time step of all the others down.
 
     Returns ``(status, iterations, jacobians, residual norm, round-off floor, last pseudo
-    time step)`` (HELD: the
-    pseudo time step stayed below HELD_DTAU for HELD_STEPS steps without progress; the
-    floor at the last stall test or where it stopped unconverged, NaN otherwise);
+    time step)`` (HELD: the pseudo time step stayed below HELD_DTAU for HELD_STEPS steps
+    without progress; the floor at the last stall test or where it stopped unconverged,
+    NaN otherwise);
     ``history`` receives the norm at the start and after each step. A state whose
     residual stopped falling is accepted (STALLED) where its residual is below
     ``floor_tol`` and the plain Newton correction below STEP_TOL.

@@ -53,6 +53,18 @@ def test_the_held_scene_is_classified_as_the_jam_it_forms(sample, tmp_path):
     assert "the cell jams" in str(info.value)
 
 
+def test_a_held_divergence_cell_is_classified_as_its_jam(sample, tmp_path):
+    # scene 40 (divergence, 61 d gap, 16.6 Pa, 32 cells): its first path held its pseudo time
+    # step at 2e-5 time scales for 300 steps (not_converged); it now stops, and the rescue's
+    # state packs onto nu_max ~39 d from the inner wall, 39 decades of T across the gap
+    scene = _scene(sample, 40, tmp_path)
+    assert scene.cells == 32
+    with pytest.raises(SteadyStateError) as info:
+        solve_couette(scene)
+    assert info.value.reason == "outside_validity"
+    assert "the cell jams" in str(info.value)
+
+
 def test_an_absurd_momentum_projection_is_not_taken_as_the_first_guess(sample, tmp_path):
     # scene 170 (ktgf_friction, Schaeffer pressure, fill 0.577 on 32 cells): the frictional
     # pressure of the uniform guess is ~7.5e12 Pa and u made steady for it reached 1e13 m/s
