@@ -42,26 +42,20 @@ def test_a_held_pseudo_time_step_stops_the_loop_and_says_so(sample, tmp_path):
     assert min(held) > 0.5 * held[0]  # no progress over the held steps
 
 
-def test_the_held_scene_is_classified_as_the_jam_it_forms(sample, tmp_path):
-    # the attempts of the rescue pack the cell onto nu_max at the outer wall: across a gap of
-    # ~100 dense-limit band widths T falls by ~95 decades (a static zone, outside kinetic
-    # theory without friction); before, the flat first path was reported as not_converged
-    scene = _scene(sample, 0, tmp_path)
-    with pytest.raises(SteadyStateError) as info:
-        solve_couette(scene)
-    assert info.value.reason == "outside_validity"
-    assert "the cell jams" in str(info.value)
+#: held cells whose rescue packs them onto nu_max: scene 0 (divergence, 197 d gap, 64 cells:
+#: T falls by ~95 decades across ~100 dense-limit band widths) and scene 40 (divergence,
+#: 61 d, 16.6 Pa, 32 cells: a first path held at 2e-5 time scales for 300 steps; 39
+#: decades); both were reported as not_converged from their flat first paths
+HELD_JAMS = (0, 40)
 
 
-def test_a_held_divergence_cell_is_classified_as_its_jam(sample, tmp_path):
-    # scene 40 (divergence, 61 d gap, 16.6 Pa, 32 cells): its first path held its pseudo time
-    # step at 2e-5 time scales for 300 steps (not_converged); it now stops, and the rescue's
-    # state packs onto nu_max ~39 d from the inner wall, 39 decades of T across the gap
-    scene = _scene(sample, 40, tmp_path)
-    assert scene.cells == 32
+@pytest.mark.parametrize("index", HELD_JAMS)
+def test_a_held_cell_is_classified_as_the_jam_it_forms(sample, tmp_path, index):
+    scene = _scene(sample, index, tmp_path)
+    assert scene.cells <= 64
     with pytest.raises(SteadyStateError) as info:
         solve_couette(scene)
-    assert info.value.reason == "outside_validity"
+    assert info.value.reason == "outside_validity"  # a static zone, outside kinetic theory
     assert "the cell jams" in str(info.value)
 
 
