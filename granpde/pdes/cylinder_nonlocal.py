@@ -23,9 +23,10 @@ mean of the two cells' fluidities, the wall cell's at a wall.
   away).
 
 On a z-uniform state without gravity, with frictionless floor and lid, every layer is the
-radial cell of :mod:`.nonlocal_couette`. The kernel is module-level and compiled once; the
-scene reaches it as run-time data (``a``, ``b`` of :mod:`.cylinder_common`; ``c`` its wall
-table followed by one fluidity code per boundary face, in the same order).
+radial cell of :mod:`granpde.pdes.nonlocal_couette`. The kernel is module-level and
+compiled once; the scene reaches it as run-time data (``a``, ``b`` of
+:mod:`.cylinder_common`; ``c`` its wall table followed by one fluidity code per boundary
+face, in the same order).
 """
 
 from __future__ import annotations
