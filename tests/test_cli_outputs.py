@@ -21,6 +21,16 @@ import pytest
 from granpde import _commands, _output, cli, io
 from granpde.cli import EXIT_INTERRUPTED, EXIT_PIPE, EXIT_TERMINATED
 
+
+@pytest.fixture(autouse=True)
+def _interruptible():
+    """Ctrl-C raises KeyboardInterrupt here and in the processes the tests start, however
+    the test run itself was started (a shell's background job inherits SIGINT ignored,
+    and so would every process it starts)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
 GALLERY = Path(__file__).parents[1] / "gallery" / "scenes"
 COUETTE = GALLERY / "couette_divergence.toml"
 #: homogeneous mu(I) shear: exact, and nothing to compile in a fresh process
