@@ -15,6 +15,7 @@ from ..solvers.continuation import NEWTON_DTAU, WARM_DTAU, homotopy
 from ..solvers.sequencing import interpolate_grid, refine_grid
 from ..solvers.steady import SteadyResult, SteadyStateError, solve_steady
 from ..solvers.transforms import Transforms
+from .cylinder_diagnosis import jammed
 
 #: coarsest grid (cells per direction) of the grid sequencing of cold solves
 COARSEST = 8
@@ -208,7 +209,10 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
     warm start on the scene's grid. The residual threshold ``tol`` defaults to
     :data:`TOL`; a PDE with a ``residual_floor`` (the round-off floor of the nonlocal
     family's rigid zones) raises the residual at which a stalled solve is accepted
-    (``floor_tol``) to that floor: such a solve is reported ``stalled``.
+    (``floor_tol``) to that floor: such a solve is reported ``stalled``. A cold solve of a
+    kinetic family without friction that stops in a state packed beyond what double
+    precision resolves raises a ``SteadyStateError`` of reason ``outside_validity`` with
+    the evidence (:func:`~.cylinder_diagnosis.jammed`).
     """
     pde = cylinder_pde(scene)
     solver_options = {"tol": TOL, **solver_options}
@@ -219,8 +223,22 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
         y = _warm_unknowns(initial, pde)
         return CylinderSolution(scene, pde, solve_steady(
             pde, unknowns=y, **{"dtau": WARM_DTAU, **solver_options}))
+    try:
+        result = _sequenced(scene, pde, coarsest, solver_options)
+    except SteadyStateError as err:
+        refusal = jammed(scene, pde.steady_spec(), err, coarsest)
+        if refusal is None:
+            raise
+        raise refusal from err
+    return CylinderSolution(scene, pde, result)
+
+
+def _sequenced(scene: Cylinder, pde: CylinderPDE, coarsest: int | None,
+               solver_options: dict) -> SteadyResult:
+    """The cold solve of :func:`solve_cylinder`: grid sequencing unless ``coarsest`` is
+    None."""
     if coarsest is None or scene.model.family == "newtonian":
-        return CylinderSolution(scene, pde, _cold(scene, solver_options))
+        return _cold(scene, solver_options)
 
     def make(shape):
         return pde if shape == scene.shape else cylinder_pde(scene.with_(
@@ -233,9 +251,8 @@ def solve_cylinder(scene: Cylinder, initial: CylinderSolution | None = None, *,
     # faster on 64 x 64 than a ramp from WARM_DTAU; mu(I): primal-dual Newton steps); the
     # nonlocal cell ramps up from WARM_DTAU (measured on 128 x 64: 1.5x fewer Jacobians)
     warm = WARM_DTAU if scene.model.family == "nonlocal" else NEWTON_DTAU
-    result = refine_grid(make, scene.shape, coarsest=coarsest, first=cold, warm_dtau=warm,
-                         **solver_options)
-    return CylinderSolution(scene, pde, result)
+    return refine_grid(make, scene.shape, coarsest=coarsest, first=cold, warm_dtau=warm,
+                       **solver_options)
 
 
 def _warm_unknowns(initial: CylinderSolution, pde: CylinderPDE) -> np.ndarray:

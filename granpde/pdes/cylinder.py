@@ -210,18 +210,47 @@ class CylinderPDE(GranularPDEBase):
 
 @njit(cache=True)
 def _column_guess(model, fns, rho, d, g, p_top, hz, t_fixed, rate, temp, nu):
-    """T = (d rate)^2 F_mu / F_gamma and nu at the column pressure, from the lid down
-    (p grows by rho g nu hz per cell); three sweeps for the nu in the weight."""
+    """T and nu of homogeneous shear at each cell's rate under the column pressure, from
+    the lid down (p grows by rho g nu hz per cell); three sweeps for the nu in the weight."""
     nr, nz = rate.shape
-    nu_max = model[1]
-    nu[:] = 0.5 * nu_max
+    nu[:] = 0.5 * model[1]
     for _ in range(3):
         for i in range(nr):
             p = p_top
             for j in range(nz - 1, -1, -1):
-                c = core.local(model, fns, nu[i, j], nu_max - nu[i, j])
-                ratio = c[2] / c[4] if c[4] > 0.0 else 0.0
-                t = (d * rate[i, j]) ** 2 * ratio
-                temp[i, j] = t if t > 0.0 else t_fixed
                 p += rho * g * nu[i, j] * (0.5 * hz if j == nz - 1 else hz)
-                nu[i, j] = core.fraction_at_pressure(model, fns, rho, temp[i, j], p)[0]
+                temp[i, j], nu[i, j] = _sheared_state(model, fns, rho, d * rate[i, j],
+                                                      t_fixed, p)
+
+
+@njit(cache=True)
+def _sheared_state(model, fns, rho, dr, t_fixed, target):
+    """(T, nu) of homogeneous shear at d times the shear rate ``dr`` under the pressure
+    ``target``: T = dr^2 F_mu / F_gamma (``t_fixed`` without dissipation) and rho T F_p +
+    p_f = target, both at nu, by bisection on logit(nu / nu_max) over the dense half
+    (nu >= nu_max / 2, where p grows with nu). Both together, not in turns: where the
+    viscosity diverges faster than the pressure (the divergence model) T grows with nu
+    and taking them in turns converges slowly, with T off by decades after a few sweeps."""
+    nu_max = model[1]
+    lo, hi = 0.0, 40.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        nu, gap = core.logistic(mid, nu_max)
+        c = core.local(model, fns, nu, gap)
+        t = _sheared_temperature(c, dr, t_fixed)
+        if core.kinetic_pressure(rho, t, c[1], c[5]) > target:
+            hi = mid
+        else:
+            lo = mid
+        if hi - lo < 1e-13 * max(1.0, abs(mid)):
+            break
+    nu, gap = core.logistic(0.5 * (lo + hi), nu_max)
+    return _sheared_temperature(core.local(model, fns, nu, gap), dr, t_fixed), nu
+
+
+@njit(cache=True)
+def _sheared_temperature(c, dr, t_fixed):
+    """T = dr^2 F_mu / F_gamma of the coefficients ``c`` of :func:`granpde.core.local`
+    (``t_fixed`` where that is not positive)."""
+    t = dr * dr * c[2] / c[4] if c[4] > 0.0 else 0.0
+    return t if t > 0.0 else t_fixed
