@@ -77,12 +77,14 @@ from granpde.scenes.couette import Couette, Wall
 
 scene = Couette(models.divergence(), r_inner=0.05, r_outer=0.07, wall_speed=1.0,
                 diameter=1e-3, density=2500.0, fill=0.6, cells=256)
-def timed(s):
+def timed(s):  # a solve and its results read, as granpde solve does
     start = time.perf_counter()
-    solve_couette(s)
+    solve_couette(s).to_dict()
     return time.perf_counter() - start
 
-first = solve_couette(scene).result.seconds
+first_solution = solve_couette(scene)
+first = first_solution.result.seconds
+first_solution.to_dict()  # the result kernels load with the process's first solve
 warm = statistics.median(solve_couette(scene).result.seconds for _ in range(7))
 wall = statistics.median(timed(scene) for _ in range(7))
 variants = {
@@ -107,7 +109,8 @@ print("RESULT " + json.dumps({"first": first, "warm": warm, "warm_wall": wall,
 
 def first_and_warm() -> dict:
     """The first solve of a fresh process against warm ones, and re-solves with new
-    numbers and structures (wall time of the call, and numba's compilation count)."""
+    numbers and structures (wall time of the call and of reading its results with
+    ``to_dict``, and numba's compilation count)."""
     out = subprocess.run([sys.executable, "-c", textwrap.dedent(_CHILD)], check=True,
                          capture_output=True, text=True, timeout=600)
     line = next(row for row in out.stdout.splitlines() if row.startswith("RESULT "))
