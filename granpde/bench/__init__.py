@@ -62,50 +62,42 @@ def run(quick: bool = True, out_dir: str | Path = DEFAULT_OUT, *, log=print,
     report = workprecision.run_report(quick, log=log)
     paths = workprecision.write(report, out)
     reg = regularisation.report(quick, log=log)
-    paths["regularisation_json"] = out / "regularisation.json"
-    paths["regularisation_md"] = out / "regularisation.md"
-    _output.write_json(paths["regularisation_json"], workprecision._jsonable(reg), indent=1)
-    _output.write_text(paths["regularisation_md"], regularisation.markdown(reg))
+    _write(paths, out, "regularisation", workprecision._jsonable(reg),
+           regularisation.markdown(reg))
     from . import cylinder
 
     twod = cylinder.report(quick, log=log)
-    paths["cylinder_json"] = out / "cylinder.json"
-    paths["cylinder_md"] = out / "cylinder.md"
-    _output.write_json(paths["cylinder_json"], workprecision._jsonable(twod), indent=1)
-    _output.write_text(paths["cylinder_md"], cylinder.markdown(twod))
+    _write(paths, out, "cylinder", workprecision._jsonable(twod), cylinder.markdown(twod))
     from . import split_bottom
 
     split = split_bottom.report(quick, log=log)
-    paths["split_bottom_json"] = out / "split_bottom.json"
-    paths["split_bottom_md"] = out / "split_bottom.md"
-    _output.write_json(paths["split_bottom_json"], workprecision._jsonable(split), indent=1)
-    _output.write_text(paths["split_bottom_md"], split_bottom.markdown(split))
+    _write(paths, out, "split_bottom", workprecision._jsonable(split),
+           split_bottom.markdown(split))
     from . import startup
 
     started = startup.report(quick, log=log)
-    paths["startup_json"] = out / "startup.json"
-    paths["startup_md"] = out / "startup.md"
-    _output.write_json(paths["startup_json"], started, indent=1)
-    _output.write_text(paths["startup_md"], startup.markdown(started))
+    _write(paths, out, "startup", started, startup.markdown(started))
     if suite if suite is not None else not quick:
         rows = run_suite(log=log)
-        paths["hard_cases_json"] = out / "hard_cases.json"
-        paths["hard_cases_md"] = out / "hard_cases.md"
-        _output.write_json(paths["hard_cases_json"], workprecision._jsonable(rows), indent=1)
-        _output.write_text(paths["hard_cases_md"], suite_markdown(rows))
+        _write(paths, out, "hard_cases", workprecision._jsonable(rows), suite_markdown(rows))
     if planner if planner is not None else not quick:
         paths.update(run_planner(quick, out, log=log))
     if robustness if robustness is not None else not quick:
         from . import robustness as sample
 
         found = sample.run(log=log)
-        paths["robustness_json"] = out / "robustness.json"
-        paths["robustness_md"] = out / "robustness.md"
-        _output.write_json(paths["robustness_json"], workprecision._jsonable(found), indent=1)
-        _output.write_text(paths["robustness_md"], sample.markdown(found))
+        _write(paths, out, "robustness", workprecision._jsonable(found), sample.markdown(found))
     log(f"granpde bench: {'quick' if quick else 'full'} report in "
         f"{time.perf_counter() - start:.0f} s")
     return paths
+
+
+def _write(paths: dict, out: Path, name: str, data, markdown: str) -> None:
+    """``name``.json (``data``) and ``name``.md (``markdown``) into ``out``, recorded in
+    ``paths`` as ``name_json`` and ``name_md``."""
+    paths[f"{name}_json"], paths[f"{name}_md"] = out / f"{name}.json", out / f"{name}.md"
+    _output.write_json(paths[f"{name}_json"], data, indent=1)
+    _output.write_text(paths[f"{name}_md"], markdown)
 
 
 def run_planner(quick: bool, out_dir: str | Path = DEFAULT_OUT, *, log=print) -> dict:
