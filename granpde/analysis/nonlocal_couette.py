@@ -9,6 +9,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .. import core
 from ..pdes.nonlocal_couette import NonlocalCouettePDE
 from ..scenes.couette import Couette
 from ..solvers.continuation import WARM_DTAU, refine
@@ -73,7 +74,7 @@ class NonlocalCouetteSolution:
     @property
     def inertial_number(self) -> np.ndarray:
         s = self.scene
-        return np.abs(self.shear_rate) * s.diameter / math.sqrt(s.pressure / s.density)
+        return core.inertial_number(self.shear_rate, s.diameter, s.density, self.pressure)
 
     @property
     def shear_stress_inner(self) -> float:
